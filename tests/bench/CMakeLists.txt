@@ -1,0 +1,18 @@
+# Benchmarks (Google Benchmark or harnesses that print their figures). Each bench_<name>.cpp
+# becomes the executable cellguard-bench-<name>, linked with every cellguard library that exists.
+find_package(benchmark REQUIRED)
+file(GLOB _bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${_bench_sources})
+  get_filename_component(_stem ${src} NAME_WE)
+  string(REPLACE "bench_" "" _name ${_stem})
+  set(_exe cellguard-bench-${_name})
+  add_executable(${_exe} ${src})
+  target_link_libraries(${_exe} PRIVATE cellguard::core benchmark::benchmark Threads::Threads)
+  foreach(lib rt config camera kinect sim link robot)
+    if(TARGET cellguard::${lib})
+      target_link_libraries(${_exe} PRIVATE cellguard::${lib})
+    endif()
+  endforeach()
+  target_include_directories(${_exe} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  cellguard_target_defaults(${_exe})
+endforeach()
