@@ -8,7 +8,7 @@ file(GLOB _cmd_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cellguard/c
 add_executable(cellguard cellguard/main.cpp cellguard/command.cpp ${_cmd_sources})
 target_include_directories(cellguard PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cellguard PRIVATE cellguard::core CLI11::CLI11 Threads::Threads)
-foreach(lib rt config camera kinect link robot)
+foreach(lib rt driver_common sim camera kinect config link robot)
   if(TARGET cellguard::${lib})
     target_link_libraries(cellguard PRIVATE cellguard::${lib})
   endif()

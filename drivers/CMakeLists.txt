@@ -1,0 +1,12 @@
+# drivers/: everything that touches the outside world. Each subfolder is one target:
+#   common -> cellguard::driver_common (sinks, shared-memory frame transport, driver status)
+#   camera -> cellguard::camera   (global vision, SPEC §3)
+#   kinect -> cellguard::kinect   (depth skeletons, SPEC §4)
+#   sim    -> cellguard::sim      (synthetic scenes rendered to camera and depth frames)
+#   dds    -> cellguard::link     (Cyclone DDS types, publisher, receivers, SPEC §9)
+#   robot  -> cellguard::robot    (robot interface library, adapters, cellguard-robot)
+foreach(sub common sim camera kinect dds robot)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()
