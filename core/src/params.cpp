@@ -69,6 +69,8 @@ Status validate_strategy(const StrategyParams& s, const DangerParams& d) noexcep
   }
   CG_CHECK_RANGE(s.escape_speed_ratio, 0.0, 1.0, "strategy.escape_speed_ratio", "must be in [0, 1]");
   CG_CHECK_RANGE(s.escape_min_speed_mps, 0.0, 1.0, "strategy.escape_min_speed_mps", "must be in [0, 1] m/s");
+  CG_CHECK_RANGE(s.escape_hysteresis_m, 0.0, 1.0, "strategy.escape_hysteresis_m", "must be in [0, 1] m");
+  CG_CHECK_RANGE(s.arm_deflect_min_ns, 0.0, 10 * kSecond, "strategy.arm_deflect_min_ms", "must be in [0, 10000] ms");
   CG_CHECK_RANGE(s.head_k_shape, 0.1, 100.0, "strategy.head_k_shape", "must be in [0.1, 100]");
   CG_CHECK_RANGE(s.head_v0_mps, 0.0, 100.0, "strategy.head_v0_mps", "must be in [0, 100] m/s (0: 2/rho)");
   CG_CHECK_RANGE(s.head_retreat_min_ns, 0.0, 10 * kSecond, "strategy.head_retreat_min_ms", "must be in [0, 10000] ms");
@@ -133,6 +135,10 @@ Status validate(const SupervisorParams& p) noexcept {
   if (Status s = validate_strategy(p.strategy, p.danger); !s.ok()) return s;
   if (Status s = validate_ssm(p.ssm); !s.ok()) return s;
   if (Status s = validate_limits(p.limits); !s.ok()) return s;
+  if (p.strategy.replan_margin_m <= p.ssm.c_m + p.ssm.z_d_m + p.ssm.z_r_m) {
+    return Status::error(StatusCode::kInconsistent, "strategy.replan_margin_m",
+                         "must exceed ssm.c_m + ssm.z_d_m + ssm.z_r_m, or the re-planned path stops at the arm");
+  }
   if (p.tracker.joint_timeout_ns < p.streams[static_cast<std::size_t>(StreamId::kKinect)].max_age_ns &&
       p.streams[static_cast<std::size_t>(StreamId::kKinect)].required) {
     // A joint must outlive the Kinect watchdog, or tracks vanish before the stream is declared stale.

@@ -117,8 +117,8 @@ struct PersonView {
   double separation_m{kNoSeparation};
   Eigen::Vector3d u{Eigen::Vector3d::UnitX()};  ///< unit robot -> nearest joint
   double planar_distance_m{kNoSeparation};    ///< nearest joint to the TCP in the plane
-  double di_mps{0.0};           ///< decision DI (robot's intended velocity V_r)
-  double closing_mps{0.0};      ///< DI with the measured TCP velocity
+  double di_mps{0.0};           ///< DI on the measured TCP velocity: decides the strategies
+  double intended_di_mps{0.0};  ///< DI on the robot's intended velocity V_r (diagnostics)
   bool danger{false};
   bool seen_by_camera{false};   ///< some camera obstacle contains one of its joints
   ObstacleClass cls{ObstacleClass::kNone};  ///< class of the obstacle nearest the robot
@@ -133,12 +133,10 @@ struct ObstacleView {
   double distance_m{kNoSeparation};  ///< planar distance footprint <-> TCP
 };
 
-/// Movement area: within margin of the remaining path TCP -> target, or within rho of the TCP.
+/// Movement area (eq. 31): the corridor of the remaining path TCP -> target grown by margin
+/// (which includes a disc of that radius around the TCP).
 bool in_movement_area(const Eigen::Vector2d& q, const Eigen::Vector2d& tcp, const Eigen::Vector2d& target,
-                      double margin, double rho) noexcept {
-  if ((q - tcp).norm() <= rho) {
-    return true;
-  }
+                      double margin) noexcept {
   return (q - closest_on_segment(tcp, target, q)).norm() <= margin;
 }
 
@@ -407,8 +405,7 @@ TickOutputs Supervisor::step(const TickInputs& in, std::int64_t now_ns) noexcept
       ++counters_.protective_stops;
     }
     state_ = SupervisorState::kFault;
-    strategy_memory_.replanning = false;
-    strategy_memory_.arm_latched = false;
+    strategy_memory_.arm_phase = ArmPhase::kIdle;  // a fault ends any deflection or re-plan
     TickOutputs out = make_stop(now_ns, reasons);
     finish(out, now_ns);
     return out;
@@ -441,6 +438,7 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
   const Eigen::Vector2d tcp2 = xy(tcp);
   const Eigen::Vector3d v_meas = to_eigen(robot_.tcp_vel_mps);
   const Eigen::Vector3d target = to_eigen(robot_.path_target_m);
+  const Eigen::Vector2d target2 = xy(target);
   const bool velocity_capable = (robot_.flags & kRobotVelocityCapable) != 0U;
 
   // V_r: the robot's intended velocity, clamped to the speed limit (SR-10).
@@ -450,33 +448,33 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
     v_plan *= plan_speed / v_plan.norm();
   }
 
-  // Re-plan bookkeeping: cancel when the robot's program changed target or time ran out.
-  if (mem.replanning && ((mem.replan_target - target).norm() > 1e-6 || plan_speed <= 0.0 ||
-                         now_ns - mem.replan_started_ns > sp.replan_timeout_ns)) {
-    mem.replanning = false;
-    mem.arm_latched = false;
+  // ---- arm re-plan bookkeeping (SR-05), before V_r is formed ---------------------------------
+  if (mem.arm_phase != ArmPhase::kIdle && ((mem.replan_target - target).norm() > 1e-6 || !(plan_speed > 0.0))) {
+    mem.arm_phase = ArmPhase::kIdle;  // the robot's programme changed target or finished
   }
-  if (mem.replanning && velocity_capable) {
-    const Eigen::Vector2d via2 = xy(mem.via_point);
-    if ((via2 - tcp2).norm() <= sp.replan_reach_m) {
+  if (mem.arm_phase == ArmPhase::kReplanning) {
+    if (now_ns - mem.arm_since_ns > sp.replan_timeout_ns || !velocity_capable) {
+      mem.arm_phase = ArmPhase::kIdle;
+    } else if ((xy(mem.via_point) - tcp2).norm() <= sp.replan_reach_m) {
       Eigen::Vector2d next;
-      if (!segment_hits(mem.arm_box, tcp2, xy(target))) {
-        mem.replanning = false;  // direct path clear again: back to the robot's own program
-        mem.arm_latched = false;
-      } else if (plan_via(mem.arm_box, tcp2, xy(target), next)) {
+      if (!segment_hits(mem.arm_box, tcp2, target2)) {
+        mem.arm_phase = ArmPhase::kIdle;  // the direct path is clear: back to the programme
+      } else if (plan_via(mem.arm_box, tcp2, target2, next)) {
         mem.via_point = {next.x(), next.y(), tcp.z()};
       } else {
-        mem.replanning = false;
-        mem.arm_latched = false;
+        mem.arm_phase = ArmPhase::kIdle;
       }
     }
   }
+  const bool replanning = mem.arm_phase == ArmPhase::kReplanning;
   Eigen::Vector3d v_r = v_plan;
-  if (mem.replanning && velocity_capable) {
+  Eigen::Vector2d leg_end = target2;  // end of the path segment the robot is on now
+  if (replanning) {
     const UnitResult d = unit(Eigen::Vector3d(mem.via_point.x() - tcp.x(), mem.via_point.y() - tcp.y(), 0.0));
     if (d.ok) {
       v_r = plan_speed * d.u;
     }
+    leg_end = xy(mem.via_point);
   }
 
   // ---- persons at the tick time (latency-compensated) ----------------------------------------
@@ -503,8 +501,9 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
     }
     if (pv.nearest < kMaxJoints) {
       const Eigen::Vector3d ph = to_eigen(pv.joints[pv.nearest].pos_m);
-      UnitResult u = unit(ph - pv.p_r);
-      pv.u = u.ok ? u.u : (unit(v_r).ok ? unit(v_r).u : Eigen::Vector3d::UnitX());
+      const UnitResult u = unit(ph - pv.p_r);
+      const UnitResult ur = unit(v_r);
+      pv.u = u.ok ? u.u : (ur.ok ? ur.u : Eigen::Vector3d::UnitX());
     }
   }
 
@@ -529,11 +528,8 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
           continue;
         }
         const ObstacleClass c = class_of(body_part_of(static_cast<JointId>(j)));
-        if (static_cast<int>(c) > static_cast<int>(ov.cls)) {
-          ov.cls = c;
-          ov.person = k;
-        } else if (ov.cls == ObstacleClass::kNonHuman) {
-          ov.cls = c;
+        if (ov.cls == ObstacleClass::kNonHuman || c > ov.cls) {
+          ov.cls = c;  // head > arm > body when several joints fall inside
           ov.person = k;
         }
         persons[k].seen_by_camera = true;
@@ -541,8 +537,8 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
     }
     if (ov.person < kMaxPersons && ov.distance_m <= dp.rho_m) {
       PersonView& pv = persons[ov.person];
-      // The person's danger-relevant obstacle: the highest class within rho.
-      if (!pv.danger || static_cast<int>(ov.cls) > static_cast<int>(pv.cls)) {
+      // The danger signal of global vision; the person's class is the highest within rho.
+      if (!pv.danger || ov.cls > pv.cls) {
         pv.danger = true;
         pv.cls = ov.cls;
         pv.obstacle_center = to_eigen(camera_.obstacles[i].center_m);
@@ -567,15 +563,19 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
     }
   }
 
-  // Danger index per person (SPEC §6): decision DI on V_r, reported closing speed on measured v.
+  // ---- danger index per person (SPEC §6) and SSM caps (SR-03) --------------------------------
+  // DI on the measured TCP velocity is the real closing speed: a robot that already retreats or
+  // stands still is not closing in (retreat -> hold, eq. 31). DI on the intended V_r says what
+  // releasing the robot would do; it decides when a hold may end (no retreat/resume chatter).
   double di_max = 0.0;
-  double closing_max = 0.0;
+  double intended_max = 0.0;
   double min_sep = kNoSeparation;
   double ssm_cap_nearest = params_.limits.max_tcp_speed_mps;
   ConstraintSet constraints;
-  ConstraintSet human_constraints;
   bool ssm_stop = false;
   const double stop_distance = params_.ssm.c_m + params_.ssm.z_d_m + params_.ssm.z_r_m;
+  std::array<VelocityConstraint, kMaxPersons> human_caps{};
+  std::size_t n_caps = 0;
   for (std::size_t k = 0; k < kMaxPersons; ++k) {
     PersonView& pv = persons[k];
     if (!pv.active || pv.nearest >= kMaxJoints) {
@@ -583,23 +583,18 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
     }
     const Eigen::Vector3d ph = to_eigen(pv.joints[pv.nearest].pos_m);
     const Eigen::Vector3d vh = to_eigen(pv.joints[pv.nearest].vel_mps);
-    pv.di_mps = danger_index(pv.p_r, v_r, ph, vh, pv.danger);
-    pv.closing_mps = danger_index(pv.p_r, v_meas, ph, vh, pv.danger);
+    pv.di_mps = danger_index(pv.p_r, v_meas, ph, vh, pv.danger);
+    pv.intended_di_mps = danger_index(pv.p_r, v_r, ph, vh, pv.danger);
     di_max = std::max(di_max, pv.di_mps);
-    closing_max = std::max(closing_max, pv.closing_mps);
-    // SSM (SR-03) for every tracked person, whatever the camera says.
+    intended_max = std::max(intended_max, pv.intended_di_mps);
     const double v_h_approach = std::max(0.0, -vh.dot(pv.u));
     const double cap = ssm_speed_cap(pv.separation_m, v_h_approach, params_.ssm);
-    if (!human_constraints.add(pv.u, cap)) {
-      reasons |= kReasonCapacity;
-    }
+    human_caps[n_caps++] = {pv.u, cap};
     if (pv.separation_m < min_sep) {
       min_sep = pv.separation_m;
       ssm_cap_nearest = cap;
     }
-    if (pv.separation_m < stop_distance) {
-      ssm_stop = true;
-    }
+    ssm_stop = ssm_stop || pv.separation_m < stop_distance;
   }
 
   // ---- candidates by priority (SPEC §7) ------------------------------------------------------
@@ -607,8 +602,9 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
   ObstacleClass dominant = ObstacleClass::kNone;
   Eigen::Vector3d v = v_r;
 
-  // Non-human obstacles within rho: approaching component removed (eq. 24-28); inside the
-  // escape distance: retreat along -a (experiment 5.2.1).
+  // Non-human within rho: approaching component removed (eq. 24-28, as a constraint, so it also
+  // binds every other strategy); inside the escape distance: retreat along -a (exp. 5.2.1).
+  const double escape_limit = sp.escape_distance_m + (mem.escaping ? sp.escape_hysteresis_m : 0.0);
   double escape_dist = std::numeric_limits<double>::infinity();
   Eigen::Vector3d escape_a = Eigen::Vector3d::Zero();
   bool avoid_active = false;
@@ -617,109 +613,104 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
     if (ov.cls != ObstacleClass::kNonHuman || ov.distance_m > dp.rho_m) {
       continue;
     }
-    const Eigen::Vector3d a3(camera_.obstacles[i].center_m.x - tcp.x(), camera_.obstacles[i].center_m.y - tcp.y(), 0.0);
-    const UnitResult a = unit(a3);
+    const UnitResult a = unit(
+        Eigen::Vector3d(camera_.obstacles[i].center_m.x - tcp.x(), camera_.obstacles[i].center_m.y - tcp.y(), 0.0));
     if (!a.ok) {
-      escape_dist = 0.0;  // TCP over the obstacle centre: no defined escape direction
-      escape_a = Eigen::Vector3d::Zero();
+      escape_dist = 0.0;  // TCP above the obstacle centre: no direction to escape along; stop
+      escape_a.setZero();
       continue;
     }
     if (!constraints.add(a.u, 0.0)) {
       reasons |= kReasonCapacity;
     }
     avoid_active = avoid_active || v_r.dot(a.u) > 0.0;
-    if (ov.distance_m <= sp.escape_distance_m && ov.distance_m < escape_dist) {
+    if (ov.distance_m <= escape_limit && ov.distance_m < escape_dist) {
       escape_dist = ov.distance_m;
       escape_a = a.u;
     }
   }
-  if (std::isfinite(escape_dist)) {
+  mem.escaping = std::isfinite(escape_dist);
+  if (mem.escaping) {
     mode = SafetyMode::kAvoidObstacle;
     dominant = ObstacleClass::kNonHuman;
     reasons |= kReasonObstacle | kReasonObstacleEscape;
-    const double speed = std::max(v_r.norm() * sp.escape_speed_ratio, sp.escape_min_speed_mps);
-    v = -speed * escape_a;
+    v = -std::max(v_r.norm() * sp.escape_speed_ratio, sp.escape_min_speed_mps) * escape_a;
   } else if (avoid_active) {
     mode = SafetyMode::kAvoidObstacle;
     dominant = ObstacleClass::kNonHuman;
     reasons |= kReasonObstacle;
   }
 
-  // Arm (SR-05): DI > F_h -> deflect; latched with hysteresis until the TCP clears the box.
+  // Arm (SR-05): DI > F_h with the remaining path running into the arm's box -> deflect (with a
+  // minimum dwell), then, once outside the box, re-plan via its corners to the original target.
   std::size_t arm_k = kMaxPersons;
   for (std::size_t k = 0; k < kMaxPersons; ++k) {
     const PersonView& pv = persons[k];
-    if (!pv.danger || pv.cls != ObstacleClass::kHumanArm) {
+    if (!pv.danger || pv.cls != ObstacleClass::kHumanArm || !(pv.di_mps > dp.f_arm_mps) ||
+        !segment_hits(grow(pv.obstacle_box, sp.replan_margin_m), tcp2, leg_end)) {
       continue;
     }
-    const double threshold = mem.arm_latched ? dp.f_arm_mps * dp.di_exit_ratio : dp.f_arm_mps;
-    if (pv.di_mps > threshold && (arm_k == kMaxPersons || pv.di_mps > persons[arm_k].di_mps)) {
+    if (arm_k == kMaxPersons || pv.di_mps > persons[arm_k].di_mps) {
       arm_k = k;
     }
   }
   if (arm_k < kMaxPersons) {
-    const PersonView& pv = persons[arm_k];
-    mem.arm_latched = true;
-    mem.replanning = false;
-    mem.arm_box = grow(pv.obstacle_box, sp.replan_margin_m);
-    const Eigen::Vector3d a(pv.obstacle_center.x() - tcp.x(), pv.obstacle_center.y() - tcp.y(), 0.0);
-    v = arm_deflect(v_r, a, std::max(pv.di_mps, dp.f_arm_mps), dp.f_arm_mps, sp.arm_c);
+    if (mem.arm_phase != ArmPhase::kDeflecting) {
+      mem.arm_phase = ArmPhase::kDeflecting;
+      mem.arm_since_ns = now_ns;
+      mem.replan_target = target;
+    }
+    mem.arm_box = grow(persons[arm_k].obstacle_box, sp.replan_margin_m);
+  }
+  if (mem.arm_phase == ArmPhase::kDeflecting) {
+    const Eigen::Vector2d c = arm_k < kMaxPersons
+                                  ? xy(persons[arm_k].obstacle_center)
+                                  : Eigen::Vector2d((mem.arm_box.min_x + mem.arm_box.max_x) / 2.0,
+                                                    (mem.arm_box.min_y + mem.arm_box.max_y) / 2.0);
+    const double di = arm_k < kMaxPersons ? std::max(persons[arm_k].di_mps, dp.f_arm_mps) : dp.f_arm_mps;
+    v = arm_deflect(v_plan, Eigen::Vector3d(c.x() - tcp.x(), c.y() - tcp.y(), 0.0), di, dp.f_arm_mps, sp.arm_c);
     mode = SafetyMode::kArmDeflect;
     dominant = ObstacleClass::kHumanArm;
     reasons |= kReasonArmDanger;
-  } else if (mem.arm_latched && !mem.replanning) {
-    if (contains(mem.arm_box, tcp2)) {
-      // still inside the arm's box: keep deflecting at the threshold angle until clear
-      const Eigen::Vector2d c((mem.arm_box.min_x + mem.arm_box.max_x) / 2.0, (mem.arm_box.min_y + mem.arm_box.max_y) / 2.0);
-      v = arm_deflect(v_r, Eigen::Vector3d(c.x() - tcp.x(), c.y() - tcp.y(), 0.0), dp.f_arm_mps, dp.f_arm_mps, sp.arm_c);
-      mode = SafetyMode::kArmDeflect;
-      dominant = ObstacleClass::kHumanArm;
-      reasons |= kReasonArmDanger;
-    } else {
+    // Leaving the deflection takes effect from the next tick.
+    if (now_ns - mem.arm_since_ns >= sp.arm_deflect_min_ns && !contains(mem.arm_box, tcp2)) {
       Eigen::Vector2d via;
-      if (!segment_hits(mem.arm_box, tcp2, xy(target))) {
-        mem.arm_latched = false;  // the robot's own path no longer crosses the arm's box
-      } else if (plan_via(mem.arm_box, tcp2, xy(target), via)) {
-        mem.replanning = true;
+      if (!segment_hits(mem.arm_box, tcp2, target2)) {
+        mem.arm_phase = ArmPhase::kIdle;
+      } else if (velocity_capable && plan_via(mem.arm_box, tcp2, target2, via)) {
+        mem.arm_phase = ArmPhase::kReplanning;
+        mem.arm_since_ns = now_ns;
         mem.via_point = {via.x(), via.y(), tcp.z()};
-        mem.replan_target = target;
-        mem.replan_started_ns = now_ns;
-        const UnitResult d = unit(Eigen::Vector3d(via.x() - tcp.x(), via.y() - tcp.y(), 0.0));
-        if (d.ok && velocity_capable) {
-          v_r = plan_speed * d.u;
-          v = v_r;
-        }
-      } else {
-        mem.arm_latched = false;
       }
     }
   }
 
-  // Head (SR-04): DI > F -> retreat (minimum dwell, hysteresis); in the movement area -> hold.
+  // Head (SR-04): DI > F -> retreat (minimum dwell); head in the movement area, or a head that the
+  // robot's intended motion would close in on faster than F, -> hold until clear + hold-off.
   std::size_t head_k = kMaxPersons;
   bool head_in_area = false;
+  bool head_blocking = false;
   for (std::size_t k = 0; k < kMaxPersons; ++k) {
     const PersonView& pv = persons[k];
     if (!pv.active) {
       continue;
     }
     const JointEstimate& head = pv.joints[static_cast<std::size_t>(JointId::kHead)];
-    if (head.valid && in_movement_area(xy(head.pos_m), tcp2, xy(target), sp.movement_area_margin_m, dp.rho_m)) {
+    if (head.valid && in_movement_area(xy(head.pos_m), tcp2, leg_end, sp.movement_area_margin_m)) {
       head_in_area = true;
     }
     if (!pv.danger || pv.cls != ObstacleClass::kHumanHead) {
       continue;
     }
+    head_blocking = head_blocking || pv.intended_di_mps > dp.f_head_mps * dp.di_exit_ratio;
     const bool dwell = mem.retreating && now_ns - mem.retreat_since_ns < sp.head_retreat_min_ns;
-    const double threshold = mem.retreating ? dp.f_head_mps * dp.di_exit_ratio : dp.f_head_mps;
-    if ((pv.di_mps > threshold || dwell) && (head_k == kMaxPersons || pv.di_mps > persons[head_k].di_mps)) {
+    if ((pv.di_mps > dp.f_head_mps || dwell) && (head_k == kMaxPersons || pv.di_mps > persons[head_k].di_mps)) {
       head_k = k;
     }
   }
-  // Camera obstacles classified head in the movement area also count.
   for (std::size_t i = 0; i < n_obs; ++i) {
     if (obstacles[i].cls == ObstacleClass::kHumanHead &&
-        in_movement_area(xy(camera_.obstacles[i].center_m), tcp2, xy(target), sp.movement_area_margin_m, dp.rho_m)) {
+        in_movement_area(xy(camera_.obstacles[i].center_m), tcp2, leg_end, sp.movement_area_margin_m)) {
       head_in_area = true;
     }
   }
@@ -731,12 +722,11 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
     const UnitResult uh = unit(hp - tcp);
     const double v_h = uh.ok ? std::max(0.0, -hv.dot(uh.u)) : 0.0;
     const double v0 = sp.head_v0_mps > 0.0 ? sp.head_v0_mps : 2.0 / dp.rho_m;
-    const double s = head_retreat_scale(v_h, v0, sp.head_k_shape);
     if (!mem.retreating) {
       mem.retreat_since_ns = now_ns;
     }
     mem.retreating = true;
-    v = head_retreat(v_r, uh.ok ? uh.u : pv.u, s);
+    v = head_retreat(v_plan, uh.ok ? uh.u : pv.u, head_retreat_scale(v_h, v0, sp.head_k_shape));
     mode = SafetyMode::kHeadRetreat;
     dominant = ObstacleClass::kHumanHead;
     reasons |= kReasonHeadDanger;
@@ -744,8 +734,8 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
     mem.retreating = false;
   }
 
-  // Hold latches: head in the movement area (eq. 31), person lost in the danger zone.
-  if (head_in_area) {
+  // Hold latches (eq. 31): head in the area or blocking; person lost in the danger zone.
+  if (head_in_area || head_blocking) {
     mem.hold_latched = true;
     mem.area_clear_since_ns = -1;
   }
@@ -754,7 +744,7 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
   }
   bool hold = false;
   if (mem.hold_latched || mem.lost_in_zone) {
-    const bool clear = !head_in_area && !(mem.lost_in_zone && any_obstacle_in_rho);
+    const bool clear = !head_in_area && !head_blocking && !(mem.lost_in_zone && any_obstacle_in_rho);
     if (!clear) {
       hold = true;
     } else {
@@ -770,37 +760,38 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
         reasons |= kReasonHoldOff;
       }
     }
-    if (head_in_area) reasons |= kReasonHeadInArea;
-    if (mem.lost_in_zone) reasons |= kReasonTrackLostInZone;
-  }
-  if (ssm_stop) {
-    hold = true;
-    reasons |= kReasonSsmStop;
-  }
-  if (hold && mode != SafetyMode::kHeadRetreat) {
-    mode = SafetyMode::kHold;
-    v = Eigen::Vector3d::Zero();
-    if (dominant == ObstacleClass::kNone) {
-      dominant = head_in_area ? ObstacleClass::kHumanHead : ObstacleClass::kHumanBody;
+    if (head_in_area) {
+      reasons |= kReasonHeadInArea;
+    }
+    if (head_blocking) {
+      reasons |= kReasonHeadDanger;
+    }
+    if (mem.lost_in_zone) {
+      reasons |= kReasonTrackLostInZone;
     }
   }
   if (ssm_stop) {
-    mode = SafetyMode::kHold;  // separation below C + Z_d + Z_r: stop outranks retreat
+    reasons |= kReasonSsmStop;
+  }
+  if ((hold && mode != SafetyMode::kHeadRetreat) || ssm_stop) {
+    // separation below C + Z_d + Z_r outranks even the retreat: stand still (SPEC §7)
+    mode = SafetyMode::kHold;
     v = Eigen::Vector3d::Zero();
+    if (dominant == ObstacleClass::kNone || dominant == ObstacleClass::kNonHuman) {
+      dominant = head_in_area || head_blocking ? ObstacleClass::kHumanHead : ObstacleClass::kHumanBody;
+    }
   }
 
   // ---- constraints: no approach to non-human obstacles, SSM cap towards every human ---------
-  for (std::size_t i = 0; i < human_constraints.count; ++i) {
-    if (!constraints.add(human_constraints.items[i].n, human_constraints.items[i].limit)) {
+  bool ssm_active = false;
+  for (std::size_t i = 0; i < n_caps; ++i) {
+    ssm_active = ssm_active || v.dot(human_caps[i].n) > human_caps[i].limit;
+    if (!constraints.add(human_caps[i].n, human_caps[i].limit)) {
       reasons |= kReasonCapacity;
     }
   }
-  bool ssm_active = false;
-  for (std::size_t i = 0; i < human_constraints.count; ++i) {
-    ssm_active = ssm_active || v.dot(human_constraints.items[i].n) > human_constraints.items[i].limit;
-  }
   if (!enforce_constraints(v, constraints)) {
-    v = Eigen::Vector3d::Zero();
+    v = Eigen::Vector3d::Zero();  // V = 0 satisfies every constraint (all limits >= 0)
     if (mode < SafetyMode::kHold) {
       mode = SafetyMode::kHold;
     }
@@ -812,26 +803,24 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
       dominant = ObstacleClass::kHumanBody;
     }
   }
-  if (mode == SafetyMode::kNormal && mem.replanning) {
+  if (mode == SafetyMode::kNormal && replanning) {
     mode = SafetyMode::kReplan;
     dominant = ObstacleClass::kHumanArm;
   }
 
   // ---- the override -------------------------------------------------------------------------
-  // Speed ratio for path-following robots: safe for the robot's own path direction.
+  // Speed ratio for path-following robots: safe for the robot's own path direction; a ratio
+  // cannot deflect, retreat or go around, so those modes pause the path instead.
   double scale = speed_scale_for(v_plan, constraints);
-  if (mode >= SafetyMode::kArmDeflect || (std::isfinite(escape_dist) && mode == SafetyMode::kAvoidObstacle) ||
-      (mem.arm_latched && segment_hits(mem.arm_box, tcp2, xy(target)))) {
-    scale = 0.0;  // a ratio cannot deflect, retreat or go around: pause on the path instead
+  if (mode >= SafetyMode::kArmDeflect || mem.escaping || mode == SafetyMode::kHold ||
+      (mem.arm_phase != ArmPhase::kIdle && segment_hits(mem.arm_box, tcp2, target2))) {
+    scale = 0.0;
   }
   VelocityOverride& cmd = out.command;
-  if (!velocity_capable) {
-    if (mode >= SafetyMode::kAvoidObstacle && mode != SafetyMode::kAvoidObstacle) {
+  if (!velocity_capable || mode == SafetyMode::kNormal) {
+    if (!velocity_capable && mode >= SafetyMode::kAvoidObstacle) {
       reasons |= kReasonRobotNotVelocityCapable;
     }
-    cmd.command = OverrideCommand::kFollowPath;
-    v = scale * v_plan;
-  } else if (mode == SafetyMode::kNormal) {
     cmd.command = OverrideCommand::kFollowPath;
     v = scale * v_plan;
   } else {
@@ -845,12 +834,12 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
   st.dominant_class = dominant;
   st.reasons = reasons;
   st.danger_index_mps = di_max;
-  st.closing_speed_mps = closing_max;
+  st.intended_danger_index_mps = intended_max;
   st.min_separation_m = min_sep;
   st.min_obstacle_distance_m = min_obstacle_distance;
   st.ssm_cap_mps = min_sep < kNoSeparation ? ssm_cap_nearest : params_.limits.max_tcp_speed_mps;
   st.obstacle_count = static_cast<std::uint32_t>(n_obs);
-  st.replanning = mem.replanning ? 1 : 0;
+  st.replanning = mem.arm_phase == ArmPhase::kReplanning ? 1 : 0;
   st.via_point_m = from_eigen(mem.via_point);
   return out;
 }

@@ -47,13 +47,16 @@ struct StrategyParams {
   double escape_distance_m{0.10};     ///< non-human: closer than this -> retreat along -a
   double escape_speed_ratio{0.5};     ///< retreat speed as a fraction of |V_r| (min escape_min)
   double escape_min_speed_mps{0.05};  ///< retreat speed floor when V_r is ~0
+  double escape_hysteresis_m{0.02};   ///< escape ends beyond escape_distance_m + this
   double head_k_shape{6.0};           ///< eq. 30 shape factor
   double head_v0_mps{0.0};            ///< eq. 30 v0; 0 -> 2 / rho_m as SPEC §7 reads it
   std::int64_t head_retreat_min_ns{200'000'000};  ///< minimum dwell in head retreat
+  std::int64_t arm_deflect_min_ns{200'000'000};   ///< minimum dwell in arm deflection
   std::int64_t hold_off_ns{1'000'000'000};  ///< area clear this long before resuming (SR-04)
   double movement_area_margin_m{0.25};  ///< movement area: remaining path grown by this
   double arm_c{5.0};                  ///< arm deflection proportional constant c
-  double replan_margin_m{0.10};       ///< clearance of a re-planned path around the arm box
+  double replan_margin_m{0.25};       ///< clearance of a re-planned path around the arm box
+                                      ///< (> ssm c+z_d+z_r, or SSM stops the detour)
   double replan_reach_m{0.02};        ///< via point reached within this distance
   std::int64_t replan_timeout_ns{10'000'000'000};  ///< give up re-planning, fall back to path
 };

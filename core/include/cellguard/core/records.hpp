@@ -292,8 +292,8 @@ struct SafetyState {
   std::uint8_t reserved{0};
   std::uint32_t person_count{0};    ///< persons tracked
   std::uint64_t reasons{kReasonNone};
-  double danger_index_mps{0.0};     ///< max DI over persons, on the robot's intended V_r (SPEC §6)
-  double closing_speed_mps{0.0};    ///< max DI over persons, on the measured TCP velocity
+  double danger_index_mps{0.0};     ///< max DI over persons on the measured TCP velocity (SPEC §6)
+  double intended_danger_index_mps{0.0};  ///< max DI if the robot followed its programme (V_r)
   double min_separation_m{kNoSeparation};  ///< nearest human joint to the robot
   double min_obstacle_distance_m{kNoSeparation};  ///< nearest camera obstacle footprint
   double ssm_cap_mps{0.0};          ///< allowed speed towards the nearest human

@@ -93,19 +93,26 @@ struct ConstraintSet {
 
 // ---- memory between ticks ---------------------------------------------------------------------
 
+/// Phase of the arm strategy (SR-05): deflect, then follow a re-planned path around the arm.
+enum class ArmPhase : std::uint8_t {
+  kIdle = 0,
+  kDeflecting = 1,  ///< rotating V_r away from the arm (minimum dwell, until outside its box)
+  kReplanning = 2,  ///< following via points around the arm's box to the original target
+};
+
 /// Latches and timers of the strategies (hysteresis, hold-off, re-plan).
 struct StrategyMemory {
-  bool hold_latched{false};               ///< head/person in the movement area (SR-04)
+  bool hold_latched{false};               ///< head in the movement area / blocking (SR-04)
   std::int64_t area_clear_since_ns{-1};   ///< when the area was first seen clear (-1: not clear)
   bool retreating{false};
   std::int64_t retreat_since_ns{0};
+  bool escaping{false};                   ///< non-human escape (hysteresis band)
   bool lost_in_zone{false};               ///< person lost inside rho: hold until camera clear
-  bool arm_latched{false};                ///< deflecting around an arm (SR-05)
-  Box2 arm_box{};                         ///< last arm footprint (grown) while deflecting
-  bool replanning{false};
+  ArmPhase arm_phase{ArmPhase::kIdle};
+  std::int64_t arm_since_ns{0};           ///< entry time of the current arm phase
+  Box2 arm_box{};                         ///< the arm's footprint grown by replan_margin_m
   Eigen::Vector3d via_point{Eigen::Vector3d::Zero()};
   Eigen::Vector3d replan_target{Eigen::Vector3d::Zero()};
-  std::int64_t replan_started_ns{0};
 };
 
 }  // namespace cellguard::core
