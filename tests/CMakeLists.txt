@@ -3,6 +3,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Aggregate target of the tests labelled "concurrent", so the TSan preset builds only those:
+#   cmake --build --preset ci-tsan --target cellguard_concurrent_tests
+add_custom_target(cellguard_concurrent_tests)
+
 # cellguard_add_test(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
 #   One GoogleTest executable, registered with CTest as a single test (so labels and timeouts
 #   apply to the whole binary). Label "concurrent" marks tests the TSan preset runs.
@@ -15,6 +19,9 @@ function(cellguard_add_test name)
   add_test(NAME ${name} COMMAND ${name})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
+  endif()
+  if("concurrent" IN_LIST ARG_LABELS)
+    add_dependencies(cellguard_concurrent_tests ${name})
   endif()
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
     ENVIRONMENT "CELLGUARD_SOURCE_DIR=${CMAKE_SOURCE_DIR};CELLGUARD_SHARED_DATA=${CMAKE_SOURCE_DIR}/../shared/data")
