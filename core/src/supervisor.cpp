@@ -456,10 +456,9 @@ TickOutputs Supervisor::decide(std::int64_t now_ns, std::uint64_t reasons) noexc
     if (now_ns - mem.arm_since_ns > sp.replan_timeout_ns || !velocity_capable) {
       mem.arm_phase = ArmPhase::kIdle;
     } else if ((xy(mem.via_point) - tcp2).norm() <= sp.replan_reach_m) {
+      // Direct path clear again -> back to the programme; else the next corner (or give up).
       Eigen::Vector2d next;
-      if (!segment_hits(mem.arm_box, tcp2, target2)) {
-        mem.arm_phase = ArmPhase::kIdle;  // the direct path is clear: back to the programme
-      } else if (plan_via(mem.arm_box, tcp2, target2, next)) {
+      if (segment_hits(mem.arm_box, tcp2, target2) && plan_via(mem.arm_box, tcp2, target2, next)) {
         mem.via_point = {next.x(), next.y(), tcp.z()};
       } else {
         mem.arm_phase = ArmPhase::kIdle;

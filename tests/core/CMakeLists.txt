@@ -13,3 +13,14 @@ cellguard_add_test(core_properties_test SOURCES test_properties.cpp LIBS cellgua
 cellguard_add_test(core_params_test SOURCES test_params.cpp LIBS cellguard::core LABELS unit)
 # Counts heap allocations with a replaced global operator new: its own binary.
 cellguard_add_test(core_alloc_test SOURCES test_alloc.cpp LIBS cellguard::core LABELS unit)
+
+# clang-tidy over core with the project's naming rule (.clang-tidy), every finding an error.
+find_program(CELLGUARD_TIDY NAMES clang-tidy-14 clang-tidy)
+if(CELLGUARD_TIDY)
+  file(GLOB _core_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/src/*.cpp)
+  add_test(NAME core_clang_tidy
+    COMMAND ${CELLGUARD_TIDY} -p ${CMAKE_BINARY_DIR} --quiet --warnings-as-errors=* ${_core_sources})
+  set_tests_properties(core_clang_tidy PROPERTIES LABELS lint TIMEOUT 900)
+else()
+  message(WARNING "clang-tidy not found: core_clang_tidy is not registered (toolchain/setup.sh installs it)")
+endif()
