@@ -14,3 +14,10 @@ foreach(lib rt driver_common sim camera kinect config link robot)
   endif()
 endforeach()
 cellguard_target_defaults(cellguard)
+
+# cellguard-robot: the robot interface process (drivers/robot), configured from the cell YAML.
+if(TARGET cellguard::robot AND TARGET cellguard::config)
+  add_executable(cellguard-robot cellguard-robot/main.cpp)
+  target_link_libraries(cellguard-robot PRIVATE cellguard::robot cellguard::config CLI11::CLI11 Threads::Threads)
+  cellguard_target_defaults(cellguard-robot)
+endif()

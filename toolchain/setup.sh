@@ -11,6 +11,7 @@ packages=(
   g++-aarch64-linux-gnu
   # libraries
   libeigen3-dev libopencv-dev
+  gstreamer1.0-plugins-base  # videotestsrc + appsink: the camera driver's GStreamer source test
   libfreenect-dev libfreenect-bin
   cyclonedds-dev cyclonedds-tools
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libboost-dev

@@ -214,7 +214,7 @@ void Supervisor::ingest_skeletons(const SkeletonFrame* frames, std::size_t count
     }
     mem.content_invalid = false;
     mem.frozen = (f.flags & kSkeletonFrozen) != 0U;
-    mem.not_ready = false;
+    mem.not_ready = (f.flags & kSkeletonLearning) != 0U;
     mem.seen = true;
     mem.last_seq = f.seq;
     mem.last_stamp_ns = f.stamp_ns;

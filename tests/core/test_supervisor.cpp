@@ -158,6 +158,11 @@ TEST(Supervisor, DriverFlagsFrozenAndLearningStop_SR01) {
   learning.run_for(500 * kMs);
   EXPECT_EQ(learning.out.state.mode, SafetyMode::kProtectiveStop);
   EXPECT_TRUE(bits(learning.out.state.reasons, kReasonStreamNotReady));
+  CellSim kinect_learning;
+  kinect_learning.kinect_scene = [](SkeletonFrame& f, std::int64_t) { f.flags |= kSkeletonLearning; };
+  kinect_learning.run_for(500 * kMs);
+  EXPECT_EQ(kinect_learning.out.state.mode, SafetyMode::kProtectiveStop);
+  EXPECT_TRUE(bits(kinect_learning.out.state.reasons, kReasonStreamNotReady));
   CellSim bad_sk;
   bad_sk.start();
   bad_sk.kinect_scene = [](SkeletonFrame& f, std::int64_t) { f.flags |= kSkeletonFrameBad; };

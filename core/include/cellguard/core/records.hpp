@@ -163,6 +163,7 @@ enum SkeletonFrameFlag : std::uint32_t {
   kSkeletonTruncated = 1U << 0,  ///< more persons than kMaxPersons
   kSkeletonFrozen = 1U << 1,     ///< depth content identical to the previous frame
   kSkeletonFrameBad = 1U << 2,   ///< all-invalid or mis-sized depth
+  kSkeletonLearning = 1U << 3,   ///< depth background still being learnt: the Kinect is blind
 };
 
 struct SkeletonFrame {

@@ -1,0 +1,332 @@
+// `cellguard run [--config FILE]`: the controller (SPEC §1). Loads and validates the cell
+// configuration (the embedded default without --config), then assembles
+//   drivers / DDS receivers -> SPSC rings -> rt::Runtime (fixed-rate loop, watchdogs, record,
+//   evidence) -> output ring -> link::OutputPublisher thread -> DDS
+// and runs until SIGINT or SIGTERM (or --duration-s). Shutdown: the loop's final stop override
+// (operator stop) is published, then one more stop with the next sequence number, both waited
+// for the robot interface's acknowledgement; the timing evidence is written (SR-12).
+// Exit: 0 clean, 1 start-up failure (device, DDS, real-time refused), 2 invalid configuration.
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "cellguard/camera/camera_driver.hpp"
+#include "cellguard/command.hpp"
+#include "cellguard/config/config.hpp"
+#include "cellguard/core/camera_model.hpp"
+#include "cellguard/driver_common/driver_status.hpp"
+#include "cellguard/driver_common/record_sink.hpp"
+#include "cellguard/kinect/freenect_source.hpp"
+#include "cellguard/kinect/kinect_driver.hpp"
+#include "cellguard/kinect/shm_depth_source.hpp"
+#include "cellguard/kinect/synthetic_source.hpp"
+#include "cellguard/link/publisher.hpp"
+#include "cellguard/link/receiver.hpp"
+#include "cellguard/rt/channels.hpp"
+#include "cellguard/rt/heartbeat.hpp"
+#include "cellguard/rt/runtime.hpp"
+#include "cellguard/sim/scene.hpp"
+
+namespace cellguard::app {
+
+namespace {
+
+std::int64_t now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+/// A driver's status block as the loop's heartbeat (rt watches silence and failure).
+class StatusHeartbeat final : public rt::HeartbeatSource {
+ public:
+  explicit StatusHeartbeat(const driver_common::DriverStatus& s) noexcept : s_(s) {}
+  [[nodiscard]] rt::HeartbeatSample sample() const noexcept override {
+    rt::HeartbeatSample h;
+    h.last_beat_ns = s_.heartbeat_ns();
+    switch (s_.health()) {
+      case driver_common::DriverHealth::kOk: h.state = rt::HeartbeatState::kRunning; break;
+      case driver_common::DriverHealth::kNotReady: h.state = rt::HeartbeatState::kStarting; break;
+      case driver_common::DriverHealth::kUnhealthy:
+        h.state = s_.reason() == driver_common::DriverReason::kStopped ? rt::HeartbeatState::kStopped
+                                                                       : rt::HeartbeatState::kFailed;
+        break;
+    }
+    return h;
+  }
+
+ private:
+  const driver_common::DriverStatus& s_;
+};
+
+/// Pushes into the loop's ring and, best effort, into a monitoring ring for the publisher.
+template <class T, class LoopRing, class MonitorRing>
+class TeeSink final : public driver_common::RecordSink<T> {
+ public:
+  TeeSink(LoopRing& loop, MonitorRing* monitor) noexcept : loop_(loop), monitor_(monitor) {}
+  bool try_push(const T& r) noexcept override {
+    if (monitor_ != nullptr && !monitor_->try_push(r)) monitor_->count_drop();
+    if (loop_.try_push(r)) return true;
+    loop_.count_drop();
+    return false;
+  }
+
+ private:
+  LoopRing& loop_;
+  MonitorRing* monitor_;
+};
+
+using ObstacleMonitorRing = rt::SpscRing<core::ObstacleFrame, 8>;
+using SkeletonMonitorRing = rt::SpscRing<core::SkeletonFrame, 8>;
+
+struct RunArgs {
+  std::string config;
+  double duration_s{0.0};
+};
+
+void print_errors(const config::LoadResult& r) {
+  for (const auto& e : r.errors) std::fprintf(stderr, "%s\n", e.format().c_str());
+}
+
+int run_controller(const RunArgs& a) {
+  config::LoadResult loaded = a.config.empty() ? config::load_default() : config::load_file(a.config);
+  if (!loaded.ok()) {
+    print_errors(loaded);
+    std::fprintf(stderr, "cellguard run: configuration rejected, nothing started\n");
+    return kExitInvalid;
+  }
+  const config::CellConfig& cfg = *loaded.config;
+  // SIGINT/SIGTERM are taken synchronously by this thread; every thread created below inherits
+  // the blocked mask.
+  sigset_t sigs;
+  sigemptyset(&sigs);
+  sigaddset(&sigs, SIGINT);
+  sigaddset(&sigs, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &sigs, nullptr);
+
+  // Rings (heap, once, at start-up).
+  auto camera_ring = std::make_unique<rt::CameraRing>();
+  auto kinect_ring = std::make_unique<rt::SkeletonRing>();
+  auto external_ring = std::make_unique<rt::SkeletonRing>();
+  auto robot_ring = std::make_unique<rt::RobotRing>();
+  auto obstacle_monitor = std::make_unique<ObstacleMonitorRing>();
+  auto skeleton_monitor = std::make_unique<SkeletonMonitorRing>();
+
+  link::Participant participant(cfg.link);
+  const link::InputLimits limits{cfg.supervisor.limits.max_position_m, cfg.supervisor.limits.max_input_speed_mps};
+  rt::LoopInputs inputs;
+
+  // Robot state: always from DDS.
+  driver_common::DriverStatus robot_status;
+  driver_common::RingSink<core::RobotState, rt::RobotRing> robot_sink(*robot_ring);
+  link::Receiver robot_rx(participant, link::RxStream::kRobotState, limits, &robot_status);
+  robot_rx.set_sink(&robot_sink);
+  StatusHeartbeat robot_hb(robot_status);
+  inputs.robot = robot_ring.get();
+  inputs.link_heartbeat = &robot_hb;
+
+  // Camera stream: local driver or a remote camera node over DDS.
+  driver_common::DriverStatus camera_status;
+  StatusHeartbeat camera_hb(camera_status);
+  TeeSink<core::ObstacleFrame, rt::CameraRing, ObstacleMonitorRing> camera_sink(
+      *camera_ring, cfg.link.publish_obstacles ? obstacle_monitor.get() : nullptr);
+  driver_common::RingSink<core::ObstacleFrame, rt::CameraRing> remote_camera_sink(*camera_ring);
+  camera::CameraDriver camera_driver;
+  core::CameraModel camera_model;
+  std::optional<link::Receiver> camera_rx;
+  if (cfg.camera_enabled) {
+    if (const core::Status s =
+            camera_model.init(cfg.camera_calibration.intrinsics, cfg.camera_calibration.camera_from_world);
+        !s.ok()) {
+      std::fprintf(stderr, "cellguard run: camera.calibration_file: %s: %s\n", s.field, s.reason);
+      return kExitInvalid;
+    }
+    std::unique_ptr<camera::FrameSource> source;
+    if (cfg.camera.source == "synthetic") {
+      camera::SyntheticOptions so;
+      so.fps = cfg.camera_synthetic.fps;
+      so.render.noise_sigma = cfg.camera_synthetic.noise_sigma;
+      so.render.noise_seed = cfg.camera_synthetic.seed;
+      // The default synthetic cell is empty: floor only (people and objects come from the HIL).
+      source = camera::make_synthetic_source(
+          camera_model, [](std::int64_t, std::uint64_t, sim::Scene&) { return true; }, so);
+    } else {
+      camera::SourceOptions so;
+      so.capture_latency_ns = static_cast<std::int64_t>(cfg.camera.capture_latency_ms * 1e6);
+      std::string error;
+      source = camera::make_frame_source(cfg.camera.source, so, error);
+      if (!source) {
+        std::fprintf(stderr, "cellguard run: camera.source: %s\n", error.c_str());
+        return kExitInvalid;
+      }
+    }
+    if (const core::Status s = camera_driver.init(cfg.camera, camera_model, std::move(source), camera_sink, camera_status);
+        !s.ok()) {
+      std::fprintf(stderr, "cellguard run: %s: %s\n", s.field, s.reason);
+      return kExitInvalid;
+    }
+    inputs.camera = camera_ring.get();
+    inputs.camera_heartbeat = &camera_hb;
+  } else if (cfg.link.subscribe_obstacles) {
+    camera_rx.emplace(participant, link::RxStream::kObstacles, limits, &camera_status);
+    camera_rx->set_sink(&remote_camera_sink);
+    inputs.camera = camera_ring.get();
+    inputs.camera_heartbeat = &camera_hb;
+  }
+
+  // Kinect stream: the built-in depth pipeline, or a remote Kinect node over DDS.
+  driver_common::DriverStatus kinect_status;
+  StatusHeartbeat kinect_hb(kinect_status);
+  driver_common::RingSink<core::SkeletonFrame, rt::SkeletonRing> kinect_sink(*kinect_ring);
+  TeeSink<core::SkeletonFrame, rt::SkeletonRing, SkeletonMonitorRing> kinect_local_sink(
+      *kinect_ring, cfg.link.publish_skeletons ? skeleton_monitor.get() : nullptr);
+  std::optional<link::Receiver> kinect_rx;
+  kinect::LatestSceneProvider kinect_scene;  // the synthetic cell: empty until the HIL sets scenes
+  kinect::KinectDriver kinect_driver;
+  std::optional<StatusHeartbeat> kinect_driver_hb;
+  if (cfg.kinect.enabled) {
+    std::unique_ptr<kinect::DepthSource> depth;
+    switch (cfg.kinect.source.kind) {
+      case kinect::SourceKind::kSynthetic:
+        depth = std::make_unique<kinect::SyntheticDepthSource>(cfg.kinect, kinect_scene);
+        break;
+      case kinect::SourceKind::kShm:
+        depth = std::make_unique<kinect::ShmDepthSource>(cfg.kinect.source);
+        break;
+      case kinect::SourceKind::kFreenect:
+      case kinect::SourceKind::kFakenect:
+        depth = std::make_unique<kinect::FreenectSource>(cfg.kinect.source);
+        break;
+    }
+    if (const core::Status s = kinect_driver.init(cfg.kinect, std::move(depth), kinect_local_sink); !s.ok()) {
+      std::fprintf(stderr, "cellguard run: %s: %s\n", s.field, s.reason);
+      return kExitInvalid;
+    }
+    kinect_driver_hb.emplace(kinect_driver.status());
+    inputs.kinect = kinect_ring.get();
+    inputs.kinect_heartbeat = &*kinect_driver_hb;
+  } else if (cfg.link.subscribe_skeletons) {
+    kinect_rx.emplace(participant, link::RxStream::kSkeletons, limits, &kinect_status);
+    kinect_rx->set_sink(&kinect_sink);
+    inputs.kinect = kinect_ring.get();
+    inputs.kinect_heartbeat = &kinect_hb;
+  }
+  driver_common::DriverStatus external_status;
+  StatusHeartbeat external_hb(external_status);
+  driver_common::RingSink<core::SkeletonFrame, rt::SkeletonRing> external_sink(*external_ring);
+  std::optional<link::Receiver> external_rx;
+  if (cfg.link.subscribe_external_skeletons) {
+    external_rx.emplace(participant, link::RxStream::kExternalSkeletons, limits, &external_status);
+    external_rx->set_sink(&external_sink);
+    inputs.external = external_ring.get();
+    inputs.external_heartbeat = &external_hb;
+  }
+
+  rt::Runtime runtime;
+  if (const core::Status s = runtime.init(cfg.supervisor, cfg.loop, inputs); !s.ok()) {
+    std::fprintf(stderr, "cellguard run: %s: %s\n", s.field, s.reason);
+    return kExitInvalid;
+  }
+
+  link::RingSource<core::TickOutputs, rt::OutputRing> outputs(runtime.outputs());
+  link::RingSource<core::ObstacleFrame, ObstacleMonitorRing> obstacle_src(*obstacle_monitor);
+  link::RingSource<core::SkeletonFrame, SkeletonMonitorRing> skeleton_src(*skeleton_monitor);
+  link::OutputPublisher::Sources ps;
+  ps.outputs = &outputs;
+  ps.obstacles = cfg.link.publish_obstacles ? &obstacle_src : nullptr;
+  ps.skeletons = cfg.link.publish_skeletons ? &skeleton_src : nullptr;
+  // rt's loop does not ring a doorbell: the publisher polls the output ring (README, link).
+  ps.doorbell = nullptr;
+  ps.poll_ns = 100'000;
+  ps.diagnostics = [&runtime, &robot_rx](link::Diagnostics& d) {
+    rt::LoopStatus st;
+    if (!runtime.loop().read_status(st)) return false;
+    d.stamp_ns = st.now_ns;
+    d.supervisor_state = st.supervisor_state;
+    d.health = st.health;
+    d.ticks = st.tick;
+    d.protective_stops = st.supervisor.protective_stops;
+    d.invalid_records = st.supervisor.invalid_records;
+    d.output_rejected = st.supervisor.output_rejected;
+    d.robot_rx_accepted = robot_rx.counters().accepted.load(std::memory_order_relaxed);
+    d.robot_rx_rejected = robot_rx.counters().rejected_total();
+    d.robot_remote_stamp_ns = robot_rx.counters().last_remote_stamp_ns.load(std::memory_order_relaxed);
+    const rt::RingDrops drops = runtime.loop().ring_drops();
+    d.ring_drops = drops.camera + drops.kinect + drops.external + drops.robot + drops.outputs;
+    return true;
+  };
+  link::OutputPublisher publisher(participant, std::move(ps));
+
+  // Start: consumers first, then producers, then the loop.
+  publisher.start();
+  robot_rx.start();
+  if (camera_rx) camera_rx->start();
+  if (kinect_rx) kinect_rx->start();
+  if (external_rx) external_rx->start();
+  if (cfg.camera_enabled && !camera_driver.start()) {
+    std::fprintf(stderr, "cellguard run: the camera driver did not start\n");
+    return kExitFailure;
+  }
+  if (cfg.kinect.enabled && !kinect_driver.start()) {
+    std::fprintf(stderr, "cellguard run: the Kinect driver did not start\n");
+    camera_driver.stop();
+    return kExitFailure;
+  }
+  const rt::StartResult started = runtime.start();
+  if (!started.ok) {
+    std::fprintf(stderr, "cellguard run: the control loop did not start: %s\n", started.error);
+    camera_driver.stop();
+    kinect_driver.stop();
+    return kExitFailure;
+  }
+  std::fprintf(stderr, "cellguard run: cell '%s' running (%s, domain %u, partition '%s'); SIGINT/SIGTERM stops\n",
+               cfg.name.c_str(), cfg.source_file.c_str(), cfg.link.domain_id, cfg.link.partition.c_str());
+
+  const std::int64_t end_ns = a.duration_s > 0.0 ? now_ns() + static_cast<std::int64_t>(a.duration_s * 1e9) : 0;
+  int sig = 0;
+  while (true) {
+    const timespec wait{0, 50'000'000};
+    sig = sigtimedwait(&sigs, nullptr, &wait);
+    if (sig == SIGINT || sig == SIGTERM) break;
+    if (end_ns != 0 && now_ns() >= end_ns) break;
+  }
+
+  // Orderly end: final stop from the loop, then one more from the publisher, both acknowledged.
+  const bool loop_final = runtime.shutdown();
+  publisher.stop();
+  const bool acked = publisher.publish_final_stop(now_ns(), 200'000'000);
+  camera_driver.stop();
+  kinect_scene.finish();
+  kinect_driver.stop();
+  robot_rx.stop();
+  if (camera_rx) camera_rx->stop();
+  if (kinect_rx) kinect_rx->stop();
+  if (external_rx) external_rx->stop();
+  std::fprintf(stderr,
+               "cellguard run: stopped (%s); final stop from the loop %s, final stop acknowledged %s; "
+               "overrides published %llu, write errors %llu; robot states accepted %llu rejected %llu\n",
+               sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "duration", loop_final ? "sent" : "NOT sent",
+               acked ? "yes" : "no (no robot interface?)",
+               static_cast<unsigned long long>(publisher.counters().overrides.load()),
+               static_cast<unsigned long long>(publisher.counters().write_errors.load()),
+               static_cast<unsigned long long>(robot_rx.counters().accepted.load()),
+               static_cast<unsigned long long>(robot_rx.counters().rejected_total()));
+  return kExitOk;
+}
+
+std::function<int()> setup(CLI::App& sub) {
+  auto args = std::make_shared<RunArgs>();
+  sub.add_option("--config", args->config, "cell configuration YAML (default: the embedded default cell)");
+  sub.add_option("--duration-s", args->duration_s, "stop after this long as on SIGTERM (0 = until a signal)");
+  return [args] { return run_controller(*args); };
+}
+
+}  // namespace
+
+static const Registrar kReg{{"run", "run the controller for a cell (until SIGINT/SIGTERM)", &setup}};
+
+}  // namespace cellguard::app

@@ -1,0 +1,3 @@
+Vec3 a_m
+Vec3 b_m
+float64 radius_m

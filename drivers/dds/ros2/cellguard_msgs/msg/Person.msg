@@ -1,0 +1,2 @@
+uint32 id
+Joint[15] joints

@@ -1,0 +1,12 @@
+int64 stamp_ns
+uint64 seq
+Vec3 tcp_pos_m
+Quaternion tcp_orientation
+Vec3 tcp_vel_mps
+Vec3 planned_vel_mps
+Vec3 path_start_m
+Vec3 path_target_m
+uint32 flags
+uint32 capsule_count
+Capsule[8] capsules
+uint64 applied_override_seq

@@ -1,0 +1,16 @@
+int64 stamp_ns
+uint64 seq
+uint8 mode
+uint8 dominant_class
+uint8 replanning
+uint32 person_count
+uint64 reasons
+float64 danger_index_mps
+float64 intended_danger_index_mps
+float64 min_separation_m
+float64 min_obstacle_distance_m
+float64 ssm_cap_mps
+uint32 obstacle_count
+uint32 gated_total
+Vec3 via_point_m
+int64 newest_input_stamp_ns
