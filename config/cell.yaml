@@ -110,7 +110,7 @@ camera:
       light_count: [2, 3, 4]
   morphology: {kernel_px: 3, shape: rect, iterations: 1}
   min_area_px: 150
-  plane_z_m: 0.0
+  plane_z_m: 0.4                 # working plane: the TCP's working height (blobs are back-projected here)
   health:
     frozen_frames: 2
     empty_frames: 3
@@ -143,6 +143,7 @@ link:
   subscribe_obstacles: false
   subscribe_skeletons: false
   subscribe_external_skeletons: false
+  shared_clock: false            # true: DDS peers share this host's monotonic clock (same host / PTP)
 
 robot_interface:
   adapter: sim                   # sim | log

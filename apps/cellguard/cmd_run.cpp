@@ -117,7 +117,8 @@ int run_controller(const RunArgs& a) {
   auto skeleton_monitor = std::make_unique<SkeletonMonitorRing>();
 
   link::Participant participant(cfg.link);
-  const link::InputLimits limits{cfg.supervisor.limits.max_position_m, cfg.supervisor.limits.max_input_speed_mps};
+  const link::InputLimits limits{cfg.supervisor.limits.max_position_m, cfg.supervisor.limits.max_input_speed_mps,
+                                 cfg.link.shared_clock};
   rt::LoopInputs inputs;
 
   // Robot state: always from DDS.

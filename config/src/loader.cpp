@@ -514,6 +514,7 @@ void read_link(Section& root, CellConfig& c) {
   s.boolean("subscribe_obstacles", l.subscribe_obstacles);
   s.boolean("subscribe_skeletons", l.subscribe_skeletons);
   s.boolean("subscribe_external_skeletons", l.subscribe_external_skeletons);
+  s.boolean("shared_clock", l.shared_clock);
 }
 
 void read_robot(Section& root, CellConfig& c, const Resolver& res) {

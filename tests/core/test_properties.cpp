@@ -79,7 +79,7 @@ TEST(Properties, RandomCellsRespectEveryInvariant_SR03_SR06_SR10) {
     // SSM: towards each person's nearest joint (fresh tracks: v_h = 0).
     for (std::uint32_t k = 0; k < c.sk.count; ++k) {
       double best = 1e9;
-      Eigen::Vector3d nearest;
+      Eigen::Vector3d nearest = Eigen::Vector3d::Zero();
       for (const auto& j : c.sk.persons[k].joints) {
         if (j.valid && (to_eigen(j.pos_m) - tcp).norm() < best) {
           best = (to_eigen(j.pos_m) - tcp).norm();

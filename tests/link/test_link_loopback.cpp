@@ -206,6 +206,43 @@ TEST(LinkLoopback, ReceiverRejectsAndCountsBadRobotStates) {
   EXPECT_EQ(status.errors(), 4U);
 }
 
+// link.shared_clock: peers on this host's clock keep their capture stamps, so a stream that
+// arrives late but steadily ages by its capture time (SR-01) instead of looking fresh.
+TEST(LinkLoopback, SharedClockKeepsThePeersCaptureStamps_SR01) {
+  Participant ctl(loopback_params("rxclk"));
+  Participant robot(loopback_params("rxclk"));
+  Sink sink;
+  driver_common::DriverStatus status;
+  InputLimits limits{10.0, 10.0};
+  limits.peer_clock_shared = true;
+  Receiver rx(ctl, RxStream::kRobotState, limits, &status);
+  rx.set_sink(&sink);
+  rx.start();
+  wire::RobotState proto{};
+  RegisteredWriter w(robot, Topic::kRobotState, &proto);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (w.matched_readers() == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GT(w.matched_readers(), 0U);
+  const std::int64_t captured = mono_ns() - 150'000'000;  // captured 150 ms ago (a delayed stream)
+  core::RobotState r;
+  r.stamp_ns = captured;
+  r.seq = 1;
+  r.tcp_pos_m = {0.5, 0.0, 0.4};
+  wire::RobotState x{};
+  to_wire(r, x);
+  ASSERT_GE(w.write(&x), 0);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (rx.counters().accepted.load() < 1 && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  rx.stop();
+  const std::lock_guard<std::mutex> lock(sink.mu);
+  ASSERT_EQ(sink.got.size(), 1U);
+  EXPECT_EQ(sink.got[0].stamp_ns, captured);
+}
+
 // ROS 2 naming end to end: a reader and writer under the ROS 2 convention match and exchange.
 TEST(LinkLoopback, Ros2NamingExchangesSamples) {
   LinkParams p = loopback_params("ros");

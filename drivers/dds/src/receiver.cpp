@@ -98,7 +98,7 @@ void Receiver::handle(const void* sample, std::int64_t rx_ns) noexcept {
       if (const RxError e = from_wire(w, limits_, r); e != RxError::kNone) return reject(e);
       if (const RxError e = seq_.accept(w.seq); e != RxError::kNone) return reject(e);
       remote_stamp = r.stamp_ns;
-      r.stamp_ns = rx_ns;  // the watchdog's clock is ours (header comment)
+      if (!limits_.peer_clock_shared) r.stamp_ns = rx_ns;  // the watchdog's clock is ours (header)
       pushed = robot_sink_ != nullptr && robot_sink_->try_push(r);
       break;
     }
@@ -108,7 +108,7 @@ void Receiver::handle(const void* sample, std::int64_t rx_ns) noexcept {
       if (const RxError e = from_wire(w, limits_, f); e != RxError::kNone) return reject(e);
       if (const RxError e = seq_.accept(w.seq); e != RxError::kNone) return reject(e);
       remote_stamp = f.stamp_ns;
-      f.stamp_ns = rx_ns;
+      if (!limits_.peer_clock_shared) f.stamp_ns = rx_ns;
       pushed = obstacle_sink_ != nullptr && obstacle_sink_->try_push(f);
       break;
     }
@@ -119,7 +119,7 @@ void Receiver::handle(const void* sample, std::int64_t rx_ns) noexcept {
       if (const RxError e = from_wire(w, limits_, f); e != RxError::kNone) return reject(e);
       if (const RxError e = seq_.accept(w.seq); e != RxError::kNone) return reject(e);
       remote_stamp = f.stamp_ns;
-      f.stamp_ns = rx_ns;
+      if (!limits_.peer_clock_shared) f.stamp_ns = rx_ns;
       pushed = skeleton_sink_ != nullptr && skeleton_sink_->try_push(f);
       break;
     }

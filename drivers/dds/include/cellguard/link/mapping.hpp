@@ -32,6 +32,10 @@ inline constexpr std::size_t kRxErrorCount = static_cast<std::size_t>(RxError::k
 struct InputLimits {
   double max_position_m{10.0};      ///< |coordinate| beyond this is invalid
   double max_speed_mps{10.0};       ///< |velocity| beyond this is invalid
+  /// true: every peer stamps with this host's CLOCK_MONOTONIC (same host, or PTP-disciplined
+  /// clocks), so receivers keep the capture stamps and a stream that arrives late but steadily
+  /// is seen as stale (link.shared_clock). false: records are stamped on receipt.
+  bool peer_clock_shared{false};
 };
 
 /// Limits the robot interface applies to an override (SR-10).

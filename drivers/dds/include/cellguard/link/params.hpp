@@ -41,6 +41,9 @@ struct LinkParams {
   bool subscribe_obstacles{false};           ///< camera stream from a remote camera node
   bool subscribe_skeletons{false};           ///< Kinect stream from a remote Kinect node
   bool subscribe_external_skeletons{false};  ///< third-party body tracker stream
+  /// Peers stamp with this host's CLOCK_MONOTONIC (same host, or PTP-synchronised): keep their
+  /// capture stamps instead of stamping on receipt (see InputLimits::peer_clock_shared).
+  bool shared_clock{false};
 };
 
 /// Range checks of the link parameters on their own (cross-checks against the loop and the

@@ -5,7 +5,8 @@
 // reason and never reach the loop (the loop's watchdog then sees the stream go stale, SR-01).
 // Accepted records are stamped with the LOCAL CLOCK_MONOTONIC receive time, because the peer
 // may be another machine whose monotonic clock means nothing here; the peer's stamp is kept
-// for diagnostics. The thread beats its DriverStatus heartbeat at least every kBeatPeriodNs.
+// for diagnostics. With InputLimits::peer_clock_shared (same host or PTP) the peer's capture
+// stamps are kept instead, so a delayed stream ages by its capture time. The thread beats its DriverStatus heartbeat at least every kBeatPeriodNs.
 #include <array>
 #include <atomic>
 #include <cstdint>

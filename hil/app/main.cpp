@@ -1,0 +1,84 @@
+// cellguard-hil: the hardware-in-the-loop rig (issue 6). `run` plays scenario files against the
+// real controller (`cellguard run`) and robot interface (`cellguard-robot`, simulated robot)
+// over Cyclone DDS on loopback, with synthetic camera frames, depth frames or skeleton records,
+// injects faults, judges each run and prints a summary table. `check` only validates scenario
+// files (file:line:column errors). See hil/README.md.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "cellguard/hil/scenario.hpp"
+#include "rig.hpp"
+
+#ifndef CELLGUARD_HIL_CONTROLLER
+#define CELLGUARD_HIL_CONTROLLER "cellguard"
+#endif
+#ifndef CELLGUARD_HIL_ROBOT
+#define CELLGUARD_HIL_ROBOT "cellguard-robot"
+#endif
+#ifndef CELLGUARD_HIL_TOOLS
+#define CELLGUARD_HIL_TOOLS ""
+#endif
+#ifndef CELLGUARD_HIL_RT_TOOLS
+#define CELLGUARD_HIL_RT_TOOLS ""
+#endif
+
+int main(int argc, char** argv) {
+  namespace app = cellguard::hil::app;
+  CLI::App cli{"cellguard-hil: hardware-in-the-loop scenarios against the real controller and robot interface"};
+  cli.require_subcommand(1);
+
+  app::RigOptions opt;
+  opt.controller_exe = CELLGUARD_HIL_CONTROLLER;
+  opt.robot_exe = CELLGUARD_HIL_ROBOT;
+  opt.tools_dir = CELLGUARD_HIL_TOOLS;
+  opt.rt_tools_dir = CELLGUARD_HIL_RT_TOOLS;
+  bool no_plots = false;
+  bool no_progress = false;
+  CLI::App* run = cli.add_subcommand("run", "run scenarios, judge them, print the summary table");
+  run->add_option("scenarios", opt.scenarios, "scenario files (YAML)")->required();
+  run->add_option("--config", opt.config, "base cell YAML the per-scenario configuration is derived from")->required();
+  run->add_option("--out", opt.out_dir, "output folder (one sub-folder per scenario, summary.json)")->required();
+  run->add_option("--controller", opt.controller_exe, "controller executable (default: the build tree's cellguard)");
+  run->add_option("--robot", opt.robot_exe, "robot interface executable (default: the build tree's cellguard-robot)");
+  run->add_option("--python", opt.python, "Python with matplotlib for the plots");
+  run->add_option("--warmup-timeout-s", opt.warmup_timeout_s, "longest wait for the controller to become active");
+  run->add_option("--sensor-priority", opt.sensor_priority,
+                  "SCHED_FIFO priority of the synthetic sensors' frame delivery (0 = normal)");
+  run->add_option("--robot-priority", opt.robot_priority, "SCHED_FIFO priority of cellguard-robot (0 = normal)");
+  run->add_option("--controller-nice", opt.controller_nice, "nice value of the controller process (0 = inherit)");
+  run->add_flag("--no-plots", no_plots, "do not draw the PNG plots");
+  run->add_flag("--no-progress", no_progress, "no progress line");
+
+  std::vector<std::string> check_files;
+  CLI::App* check = cli.add_subcommand("check", "validate scenario files only");
+  check->add_option("scenarios", check_files, "scenario files (YAML)")->required();
+
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = cli.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  if (check->parsed()) {
+    int bad = 0;
+    for (const std::string& f : check_files) {
+      const cellguard::hil::ScenarioResult r = cellguard::hil::parse_scenario_file(f);
+      for (const auto& e : r.errors) std::fprintf(stderr, "%s\n", e.format().c_str());
+      if (r.ok()) {
+        std::printf("%s: ok (%s, %.1f s, %zu faults)\n", f.c_str(), r.scenario->name.c_str(), r.scenario->duration_s,
+                    r.scenario->faults.size());
+      } else {
+        ++bad;
+      }
+    }
+    return bad == 0 ? 0 : 2;
+  }
+  opt.plots = !no_plots;
+  opt.progress = !no_progress;
+  app::install_signal_handlers();
+  return app::run_rig(opt);
+}

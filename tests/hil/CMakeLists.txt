@@ -1,0 +1,37 @@
+# HIL tests (issue 6): unit tests of the rig's pieces (scenario parser, judge, record/robot log
+# readers, child processes), the no-orphan guarantee with the real processes, and the shipped
+# scenario set itself (label `hil`).
+if(NOT TARGET cellguard::hil)
+  message(STATUS "tests/hil: cellguard::hil is not built (dependencies missing): no HIL tests registered")
+  return()
+endif()
+
+cellguard_add_test(test_hil_scenario SOURCES test_scenario.cpp LIBS cellguard::hil TIMEOUT 60)
+cellguard_add_test(test_hil_judge SOURCES test_judge.cpp LIBS cellguard::hil TIMEOUT 120)
+cellguard_add_test(test_hil_process SOURCES test_process.cpp LIBS cellguard::hil TIMEOUT 120)
+cellguard_add_test(test_hil_cell_config SOURCES test_cell_config.cpp LIBS cellguard::hil TIMEOUT 60)
+
+# The no-orphan guarantee of cellguard-hil with the real controller and robot interface.
+cellguard_add_test(test_hil_rig_orphans SOURCES test_rig_orphans.cpp LIBS cellguard::hil TIMEOUT 300)
+target_compile_definitions(test_hil_rig_orphans PRIVATE CELLGUARD_HIL_EXE="$<TARGET_FILE:cellguard-hil>")
+add_dependencies(test_hil_rig_orphans cellguard-hil)
+
+# The shipped scenario set, as the main job runs it. Its verdicts include timing figures
+# (reaction, end-to-end latency, stop after faults): they are only meaningful for an optimised
+# build without sanitizers, so the test exists in Release builds (presets release and ci) and
+# nowhere else — said at configure time, not hidden as a passing test.
+if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT CELLGUARD_SANITIZE)
+  file(GLOB _hil_scenarios CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/hil/scenarios/*.yaml)
+  list(SORT _hil_scenarios)
+  add_test(NAME hil_scenarios
+    COMMAND cellguard-hil run ${_hil_scenarios} --config ${CMAKE_SOURCE_DIR}/config/cell.yaml
+            --out ${CMAKE_BINARY_DIR}/hil-out --no-progress)
+  # The whole set takes about 4 minutes of scenario time plus the plots; the bound leaves room
+  # for a loaded machine. RUN_SERIAL: timing verdicts must not share the CPUs with other tests.
+  set_tests_properties(hil_scenarios PROPERTIES LABELS "hil" TIMEOUT 900 RUN_SERIAL TRUE)
+else()
+  message(STATUS "tests/hil: the shipped HIL scenario set (label hil) is registered in Release builds without "
+                 "sanitizers only (its verdicts include timing figures); this build (CMAKE_BUILD_TYPE="
+                 "${CMAKE_BUILD_TYPE}, CELLGUARD_SANITIZE=${CELLGUARD_SANITIZE}) runs the HIL unit and no-orphan "
+                 "tests only")
+endif()
