@@ -10,4 +10,8 @@ jobs=${CELLGUARD_JOBS:-$(nproc)}
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$jobs"
 out=${CELLGUARD_OUT:-out/hil}
-exec ./build/release/hil/cellguard-hil run hil/scenarios/*.yaml --config config/cell.yaml --out "$out" "$@"
+mkdir -p "$out"
+# First entry of the timing evidence: core's instructions per full step (callgrind, repeatable).
+./tests/bench/callgrind_core.sh build/release 2000 "$out/core_step_instructions.json" >/dev/null
+exec ./build/release/hil/cellguard-hil run hil/scenarios/*.yaml --config config/cell.yaml --out "$out" \
+  --core-instructions "$out/core_step_instructions.json" "$@"

@@ -24,6 +24,7 @@
 #include "cellguard/kinect/kinect_driver.hpp"
 #include "cellguard/kinect/shm_depth_source.hpp"
 #include "cellguard/kinect/synthetic_source.hpp"
+#include "cellguard/link/doorbell.hpp"
 #include "cellguard/link/publisher.hpp"
 #include "cellguard/link/receiver.hpp"
 #include "cellguard/rt/channels.hpp"
@@ -40,6 +41,17 @@ std::int64_t now_ns() {
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
+
+/// The loop's output notification as the publisher's doorbell (one atomic add, a FUTEX_WAKE
+/// only when the publisher sleeps: real-time safe).
+class DoorbellNotifier final : public rt::OutputNotifier {
+ public:
+  explicit DoorbellNotifier(link::Doorbell& bell) noexcept : bell_(bell) {}
+  void outputs_ready() noexcept override { bell_.ring(); }
+
+ private:
+  link::Doorbell& bell_;
+};
 
 /// A driver's status block as the loop's heartbeat (rt watches silence and failure).
 class StatusHeartbeat final : public rt::HeartbeatSource {
@@ -227,8 +239,14 @@ int run_controller(const RunArgs& a) {
     inputs.external_heartbeat = &external_hb;
   }
 
+  // The loop rings the publisher's doorbell after each output push: the publisher sleeps on a
+  // futex instead of polling the ring (lower hand-off latency, no idle wake-ups).
+  link::Doorbell output_bell;
+  DoorbellNotifier notifier(output_bell);
+  rt::RuntimeOptions rt_options;
+  rt_options.output_notifier = &notifier;
   rt::Runtime runtime;
-  if (const core::Status s = runtime.init(cfg.supervisor, cfg.loop, inputs); !s.ok()) {
+  if (const core::Status s = runtime.init(cfg.supervisor, cfg.loop, inputs, rt_options); !s.ok()) {
     std::fprintf(stderr, "cellguard run: %s: %s\n", s.field, s.reason);
     return kExitInvalid;
   }
@@ -240,9 +258,7 @@ int run_controller(const RunArgs& a) {
   ps.outputs = &outputs;
   ps.obstacles = cfg.link.publish_obstacles ? &obstacle_src : nullptr;
   ps.skeletons = cfg.link.publish_skeletons ? &skeleton_src : nullptr;
-  // rt's loop does not ring a doorbell: the publisher polls the output ring (README, link).
-  ps.doorbell = nullptr;
-  ps.poll_ns = 100'000;
+  ps.doorbell = &output_bell;
   ps.diagnostics = [&runtime, &robot_rx](link::Diagnostics& d) {
     rt::LoopStatus st;
     if (!runtime.loop().read_status(st)) return false;

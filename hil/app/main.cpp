@@ -49,6 +49,8 @@ int main(int argc, char** argv) {
                   "SCHED_FIFO priority of the synthetic sensors' frame delivery (0 = normal)");
   run->add_option("--robot-priority", opt.robot_priority, "SCHED_FIFO priority of cellguard-robot (0 = normal)");
   run->add_option("--controller-nice", opt.controller_nice, "nice value of the controller process (0 = inherit)");
+  run->add_option("--core-instructions", opt.core_instructions,
+                  "callgrind figure of one core step (tests/bench/callgrind_core.sh): first entry of the timing evidence");
   run->add_flag("--no-plots", no_plots, "do not draw the PNG plots");
   run->add_flag("--no-progress", no_progress, "no progress line");
 

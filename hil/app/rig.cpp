@@ -1024,6 +1024,25 @@ int run_rig(const RigOptions& opt) {
     for (const auto& e : base.errors) std::fprintf(stderr, "%s\n", e.format().c_str());
     bad = true;
   }
+  // The callgrind figure of one core step, the timing evidence's first entry (optional).
+  json core_instructions;
+  if (!opt.core_instructions.empty()) {
+    std::ifstream in(opt.core_instructions);
+    core_instructions = json::parse(in, nullptr, /*allow_exceptions=*/false);
+    const json* n = core_instructions.is_object() && core_instructions.contains("core_step_instructions")
+                        ? &core_instructions["core_step_instructions"]
+                        : nullptr;
+    if (!in.good() && !in.eof()) {
+      std::fprintf(stderr, "cellguard-hil: --core-instructions %s: cannot be read\n", opt.core_instructions.c_str());
+      bad = true;
+    } else if (n == nullptr || !n->is_number_integer() || n->get<std::int64_t>() <= 0) {
+      std::fprintf(stderr,
+                   "cellguard-hil: --core-instructions %s: not a callgrind_core.sh result (needs a positive integer "
+                   "core_step_instructions)\n",
+                   opt.core_instructions.c_str());
+      bad = true;
+    }
+  }
   if (bad) return 2;
 
   // Every process of the rig on loopback only (the rig's own participants included).
@@ -1051,6 +1070,9 @@ int run_rig(const RigOptions& opt) {
       if (!o.dir.empty()) po.argv.push_back(o.dir);
     }
     if (!opt.rt_tools_dir.empty()) po.argv.push_back("--rt-tools=" + opt.rt_tools_dir);
+    if (!opt.core_instructions.empty()) {
+      po.argv.push_back("--core-instructions=" + fs::absolute(opt.core_instructions).string());
+    }
     po.stdout_path = (fs::path(opt.out_dir) / "plots.log").string();
     ChildProcess plot;
     std::string perr;
@@ -1068,6 +1090,11 @@ int run_rig(const RigOptions& opt) {
   }
   const double total_s = static_cast<double>(mono_now_ns() - t_start) * 1e-9;
   const std::string table = summary_table(outs);
+  if (core_instructions.is_object()) {
+    std::printf("\nTiming evidence, first entry: one full core step = %" PRId64
+                " instructions (callgrind; 16 obstacles, 2 persons x 15 joints)\n",
+                core_instructions["core_step_instructions"].get<std::int64_t>());
+  }
   std::printf("\n%s", table.c_str());
   std::string targets_text;
   const json targets_json = targets(outs, targets_text);
@@ -1088,6 +1115,7 @@ int run_rig(const RigOptions& opt) {
   sum["interrupted"] = g_signal != 0;
   sum["wall_s"] = total_s;
   sum["config"] = fs::absolute(opt.config).string();
+  if (core_instructions.is_object()) sum["core_step_instructions"] = core_instructions;
   json list = json::array();
   for (const Outcome& o : outs) {
     json e;

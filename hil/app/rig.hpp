@@ -16,6 +16,7 @@ struct RigOptions {
   std::string python{"/usr/bin/python3"};
   std::string tools_dir;               ///< hil/tools (plot scripts)
   std::string rt_tools_dir;            ///< rt/tools (evidence_report.py)
+  std::string core_instructions;       ///< callgrind_core.sh output: first entry of the timing evidence
   bool plots{true};
   bool progress{true};
   double warmup_timeout_s{30.0};

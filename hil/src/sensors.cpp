@@ -236,14 +236,6 @@ class CameraFeeder final : public Feeder {
   void prepare(double t_s, std::int64_t /*capture_ns*/) override {
     const WorldFrame w = world_at(scenario_, t_s);
     renderer_.render(w.scene, img_);
-    // sim::CameraRenderer draws its noise at one of 64 x 64 offsets, so a static scene repeats
-    // a frame bit for bit about once in 4096 frames, which the camera pipeline rightly calls
-    // frozen. A real sensor never does: draw the next noise sample instead.
-    for (int retry = 0; retry < 3 && same_as_prev(); ++retry) renderer_.render(w.scene, img_);
-  }
-  [[nodiscard]] bool same_as_prev() const {
-    return img_.size == prev_.size && img_.type() == prev_.type() && img_.isContinuous() && prev_.isContinuous() &&
-           std::memcmp(img_.data, prev_.data, img_.total() * img_.elemSize()) == 0;
   }
   bool write(const cv::Mat& m, std::int64_t stamp) {
     driver_common::FrameInfo info;

@@ -9,7 +9,7 @@
                    axis, and their errors (as the paper's Fig. 7 and 8)
   timing/          the controller's timing evidence, through rt/tools/evidence_report.py
 
-Usage: /usr/bin/python3 plot_scenario.py DIR/<scenario>... [--rt-tools=DIR]
+Usage: /usr/bin/python3 plot_scenario.py DIR/<scenario>... [--rt-tools=DIR] [--core-instructions=FILE]
 Needs Debian's matplotlib (python3-matplotlib); headless (Agg backend).
 """
 import csv
@@ -207,7 +207,7 @@ def plot_tracking(d, report, rows):
     plt.close(fig)
 
 
-def plot_dir(d, rt_tools):
+def plot_dir(d, rt_tools, core_instructions=""):
     with open(os.path.join(d, "report.json")) as f:
         report = json.load(f)
     with open(os.path.join(d, "world.json")) as f:
@@ -228,8 +228,11 @@ def plot_dir(d, rt_tools):
             sys.path.insert(0, rt_tools)
         sys.dont_write_bytecode = True  # no __pycache__ in rt's source folder
         import evidence_report  # noqa: E402
-        rc = evidence_report.main([ev, "--out-dir", os.path.join(d, "timing"), "--title",
-                                   f"{report.get('scenario')}: controller timing evidence"])
+        args = [ev, "--out-dir", os.path.join(d, "timing"), "--title",
+                f"{report.get('scenario')}: controller timing evidence"]
+        if core_instructions:
+            args += ["--core-instructions", core_instructions]
+        rc = evidence_report.main(args)
         if rc != 0:
             print(f"{d}: evidence_report.py failed ({rc})", file=sys.stderr)
             return 1
@@ -239,16 +242,19 @@ def plot_dir(d, rt_tools):
 def main():
     dirs = [a for a in sys.argv[1:] if not a.startswith("--")]
     rt_tools = ""
+    core_instructions = ""
     for a in sys.argv[1:]:
         if a.startswith("--rt-tools="):
             rt_tools = a.split("=", 1)[1]
+        elif a.startswith("--core-instructions="):
+            core_instructions = a.split("=", 1)[1]
     if not dirs:
         print(__doc__)
         return 2
     rc = 0
     for d in dirs:
         try:
-            rc |= plot_dir(d, rt_tools)
+            rc |= plot_dir(d, rt_tools, core_instructions)
         except Exception as e:  # one broken folder must not stop the others
             print(f"{d}: {type(e).__name__}: {e}", file=sys.stderr)
             rc = 1

@@ -387,6 +387,9 @@ void ControlLoop::tick(TickContext& ctx) noexcept {
   if (pushed) {
     ++status_.outputs_pushed;
     output_dropping_ = false;
+    if (out_.notify != nullptr) {
+      out_.notify->outputs_ready();
+    }
   } else if (!output_dropping_) {
     output_dropping_ = true;  // log the first drop of a burst only
     LoopEvent e;

@@ -36,6 +36,7 @@ core::Status Runtime::init(const core::SupervisorParams& sp, const LoopParams& l
   loop_ = std::make_unique<ControlLoop>();
   LoopOutputs outs;
   outs.outputs = outputs_.get();
+  outs.notify = options_.output_notifier;
   outs.events = events_.get();
   outs.record = record_ring_.get();
   if (core::Status s = loop_->init(sp, lp, inputs, outs); !s.ok()) {

@@ -2,6 +2,11 @@
 """Turn a cellguard timing-evidence file (SR-12) into a Markdown summary and PNG plots.
 
 usage: /usr/bin/python3 rt/tools/evidence_report.py EVIDENCE.json --out-dir DIR [--title T]
+                        [--core-instructions CORE.json]
+
+--core-instructions: the instruction count of one full core step measured by callgrind
+(tests/bench/callgrind_core.sh ... OUT.json), put first in the summary: unlike the wall-clock
+figures it is repeatable on any x86-64 host, so it is the evidence's anchor for core's cost.
 
 Writes DIR/evidence.md, DIR/stages.png (one histogram per stage) and DIR/wakeup_latency.png
 (histogram and exceedance curve of the wake-up latency). Quantiles are the upper edges of the
@@ -47,13 +52,27 @@ def stage_rows(stages, period_ns):
     return rows
 
 
-def markdown(ev, title, plots):
+def load_core_instructions(path):
+    """The callgrind figure of tests/bench/callgrind_core.sh; ValueError when malformed."""
+    with open(path, encoding="utf-8") as f:
+        c = json.load(f)
+    n = c.get("core_step_instructions") if isinstance(c, dict) else None
+    if not isinstance(n, int) or isinstance(n, bool) or n <= 0:
+        raise ValueError("no positive integer 'core_step_instructions'")
+    return c
+
+
+def markdown(ev, title, plots, core=None):
     t = ev.get("timing", {})
     period = t.get("period_ns", 1_000_000) or 1_000_000
     host = ev.get("host", {})
     loop = ev.get("loop", {})
     heap = t.get("heap", {})
     out = [f"# {title}", ""]
+    if core is not None:
+        out += ["## Core step cost (callgrind, repeatable)", "",
+                f"**{core['core_step_instructions']:,} instructions** per full `Supervisor::step` "
+                f"({core.get('scene', '?')}; {core.get('tool', 'callgrind')}, {core.get('steps', '?')} steps).", ""]
     rt_ok = ev.get("real_time", False)
     out.append(f"**Real-time run: {'yes' if rt_ok else 'NO'}**"
                f" (mode `{ev.get('realtime_mode', '?')}`, {'final' if ev.get('final') else 'interim'} document)")
@@ -178,7 +197,15 @@ def main(argv):
     ap.add_argument("--out-dir", required=True)
     ap.add_argument("--title", default="cellguard timing evidence")
     ap.add_argument("--no-plots", action="store_true")
+    ap.add_argument("--core-instructions", default=None)
     a = ap.parse_args(argv)
+    core = None
+    if a.core_instructions:
+        try:
+            core = load_core_instructions(a.core_instructions)
+        except (OSError, ValueError) as e:
+            print(f"evidence_report: {a.core_instructions}: {e}", file=sys.stderr)
+            return 1
     try:
         with open(a.evidence, encoding="utf-8") as f:
             ev = json.load(f)
@@ -191,7 +218,7 @@ def main(argv):
     os.makedirs(a.out_dir, exist_ok=True)
     plots = [] if a.no_plots else plot(ev, a.out_dir)
     with open(os.path.join(a.out_dir, "evidence.md"), "w", encoding="utf-8") as f:
-        f.write(markdown(ev, a.title, plots))
+        f.write(markdown(ev, a.title, plots, core))
     print(os.path.join(a.out_dir, "evidence.md"))
     return 0
 

@@ -81,7 +81,7 @@ std::string mm_folder(const std::string& scratch, int frames) {
 TEST(KinectCli, DetectPrintsTheIssuesFormatOnRealData) {
   const std::string data = ku::shared_data("skeltrack-depth");
   if (data.empty()) {
-    GTEST_SKIP() << "shared data skeltrack-depth not found (CELLGUARD_SHARED_DATA)";
+    FAIL() << "shared data skeltrack-depth not found (CELLGUARD_SHARED_DATA): a data test must not pass without its data";
   }
   const std::string s = ku::scratch_dir("cli_real");
   const Result c = run("convert mm-to-fakenect '" + data + "' --out '" + s + "/dump'", s);

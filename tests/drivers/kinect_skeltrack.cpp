@@ -73,7 +73,7 @@ double person_depth_mm(const core::Person& p, const std::vector<std::uint16_t>& 
 TEST(KinectSkeltrack, HeadsAndHandsOnEveryRealFrameViaFakenect) {
   const std::string data = ku::shared_data("skeltrack-depth");
   if (data.empty()) {
-    GTEST_SKIP() << "shared data skeltrack-depth not found (CELLGUARD_SHARED_DATA)";
+    FAIL() << "shared data skeltrack-depth not found (CELLGUARD_SHARED_DATA): a data test must not pass without its data";
   }
   std::ifstream af(ku::source_dir() + "/tests/drivers/data/kinect/skeltrack_annotations.json");
   ASSERT_TRUE(af.good()) << "annotations missing";

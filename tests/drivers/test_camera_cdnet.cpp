@@ -149,7 +149,7 @@ camera::CameraParams chosen_params() {
 TEST(CdnetHighway, MeanBackgroundPipelineVsMog2) {
   const std::string dir = data_dir();
   if (dir.empty() || !std::ifstream(dir + "/temporalROI.txt")) {
-    GTEST_SKIP() << "CDnet highway data not found under $CELLGUARD_SHARED_DATA (" << dir << ")";
+    FAIL() << "CDnet highway data not found under $CELLGUARD_SHARED_DATA (a data test must not pass without its data) (" << dir << ")";
   }
   int first = 0;
   int last = 0;

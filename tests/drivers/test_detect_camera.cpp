@@ -83,7 +83,7 @@ void expect_line_format(const json& j) {
 TEST(DetectCamera, CdnetFramesOneLinePerFrameAndMasksByInputNumber) {
   const std::string dir = cdnet();
   if (dir.empty() || !std::ifstream(dir + "/input/in000001.jpg")) {
-    GTEST_SKIP() << "CDnet highway data not found under $CELLGUARD_SHARED_DATA";
+    FAIL() << "CDnet highway data not found under $CELLGUARD_SHARED_DATA: a data test must not pass without its data";
   }
   // A 40-frame excerpt (frames 1-40) through symlinks, to keep the test short.
   const auto scratch = test::scratch_dir("detect_cdnet");

@@ -243,6 +243,26 @@ TEST(SimRender, SeededNoiseIsReproducibleAndHasTheRequestedSigma) {
   }
 }
 
+TEST(SimRender, AStaticSceneNeverRepeatsTheStillFrameBitForBit) {
+  // With 64 x 64 noise offsets, 20,000 frames would repeat their predecessor about 5 times if
+  // offsets were drawn independently; the camera pipeline would call each of those frozen.
+  const auto cam = test::default_camera(64, 48);
+  sim::CameraRenderOptions opt;
+  opt.noise_sigma = 2.0;
+  opt.noise_seed = 7;
+  auto r = renderer_for(cam, opt);
+  const auto scene = test::empty_scene(128);
+  cv::Mat img;
+  cv::Mat prev;
+  int repeats = 0;
+  for (int i = 0; i < 20000; ++i) {
+    r.render(scene, img);
+    if (!prev.empty() && cv::norm(img, prev, cv::NORM_INF) == 0.0) ++repeats;
+    img.copyTo(prev);
+  }
+  EXPECT_EQ(repeats, 0);
+}
+
 TEST(SimRender, DegeneratePrimitivesAreSkippedNotDrawn) {
   const auto cam = test::default_camera(160, 120);
   auto r = renderer_for(cam);

@@ -23,12 +23,26 @@ add_dependencies(test_hil_rig_orphans cellguard-hil)
 if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT CELLGUARD_SANITIZE)
   file(GLOB _hil_scenarios CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/hil/scenarios/*.yaml)
   list(SORT _hil_scenarios)
-  add_test(NAME hil_scenarios
-    COMMAND cellguard-hil run ${_hil_scenarios} --config ${CMAKE_SOURCE_DIR}/config/cell.yaml
-            --out ${CMAKE_BINARY_DIR}/hil-out --no-progress)
+  # The timing evidence's first entry: core's instructions per full step (callgrind), measured
+  # on this build before the scenarios and put first in the summary and in each timing report.
+  set(_hil_cmd cellguard-hil run ${_hil_scenarios} --config ${CMAKE_SOURCE_DIR}/config/cell.yaml
+               --out ${CMAKE_BINARY_DIR}/hil-out --no-progress)
+  if(CELLGUARD_BUILD_BENCHMARKS)
+    set(_core_cg ${CMAKE_BINARY_DIR}/core_step_instructions.json)
+    add_test(NAME core_step_instructions
+      COMMAND ${CMAKE_SOURCE_DIR}/tests/bench/callgrind_core.sh ${CMAKE_BINARY_DIR} 2000 ${_core_cg})
+    set_tests_properties(core_step_instructions PROPERTIES LABELS "hil" FIXTURES_SETUP core_cg TIMEOUT 300)
+    list(APPEND _hil_cmd --core-instructions ${_core_cg})
+  else()
+    message(STATUS "cellguard: benchmarks off, so the HIL run has no core instruction count")
+  endif()
+  add_test(NAME hil_scenarios COMMAND ${_hil_cmd})
   # The whole set takes about 4 minutes of scenario time plus the plots; the bound leaves room
   # for a loaded machine. RUN_SERIAL: timing verdicts must not share the CPUs with other tests.
   set_tests_properties(hil_scenarios PROPERTIES LABELS "hil" TIMEOUT 900 RUN_SERIAL TRUE)
+  if(CELLGUARD_BUILD_BENCHMARKS)
+    set_tests_properties(hil_scenarios PROPERTIES FIXTURES_REQUIRED core_cg)
+  endif()
 else()
   message(STATUS "tests/hil: the shipped HIL scenario set (label hil) is registered in Release builds without "
                  "sanitizers only (its verdicts include timing figures); this build (CMAKE_BUILD_TYPE="

@@ -141,7 +141,7 @@ struct Rig {
   std::uint64_t outputs_seen{0};
 
   /// Wires and initialises the loop. Returns the init status.
-  core::Status init(bool with_record = false) {
+  core::Status init(bool with_record = false, rt::OutputNotifier* notify = nullptr) {
     if (with_record) record = std::make_unique<rt::RecordRing>();
     rt::LoopInputs in;
     in.camera = camera.get();
@@ -154,6 +154,7 @@ struct Rig {
     o.outputs = outputs.get();
     o.record = record.get();
     o.events = events.get();
+    o.notify = notify;
     const core::Status s = loop->init(sp, lp, in, o);
     hooked.inner = loop.get();
     runner = std::make_unique<rt::LoopRunner>(hooked, lp, clock);

@@ -151,6 +151,37 @@ TEST(ControlLoop, OutputRingFullCountsDropsAndLogsOncePerBurst) {
   EXPECT_EQ(drop_events, 1);
 }
 
+/// Counts wake-ups and checks that each comes with a record already in the ring.
+struct CountingNotifier final : rt::OutputNotifier {
+  rt::OutputRing* ring{nullptr};
+  std::size_t calls{0};
+  std::size_t calls_with_empty_ring{0};
+  void outputs_ready() noexcept override {
+    ++calls;
+    if (ring->read_available() == 0) ++calls_with_empty_ring;
+  }
+};
+
+TEST(ControlLoop, NotifiesThePublisherAfterEveryPushedOutputAndNotForDrops) {
+  Rig rig;
+  CountingNotifier n;
+  n.ring = rig.outputs.get();
+  ASSERT_TRUE(rig.init(false, &n).ok());
+  for (int i = 0; i < 5; ++i) {
+    rig.produce();
+    rig.runner->run_ticks(1);
+  }
+  EXPECT_EQ(n.calls, 5U);
+  EXPECT_EQ(n.calls_with_empty_ring, 0U);  // the record is visible before the wake-up
+  // Fill the ring: drops are not announced (nothing new to publish).
+  for (std::size_t i = 0; i < rt::kOutputRingCapacity + 3; ++i) {
+    rig.produce();
+    rig.runner->run_ticks(1);
+  }
+  EXPECT_EQ(rig.outputs->dropped(), 8U);
+  EXPECT_EQ(n.calls, rt::kOutputRingCapacity);
+}
+
 TEST(ControlLoop, FinalStopIsAProtectiveStopWithTheOperatorReasonAndIsReportedSent) {
   Rig rig;
   ASSERT_TRUE(rig.init().ok());

@@ -104,7 +104,7 @@ std::string tool() {
 bool have_matplotlib() { return std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0; }
 
 TEST(EvidenceReportTool, WritesMarkdownAndPngPlots) {
-  if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 with matplotlib is not installed (toolchain/setup.sh)";
+  ASSERT_TRUE(have_matplotlib()) << "/usr/bin/python3 with matplotlib is not installed (toolchain/setup.sh)";
   const std::string in = temp_path("evidence.json");
   std::string err;
   ASSERT_TRUE(rt::write_json_file(in, sim_evidence(), &err)) << err;
@@ -128,13 +128,40 @@ TEST(EvidenceReportTool, WritesMarkdownAndPngPlots) {
 }
 
 TEST(EvidenceReportTool, RejectsAFileThatIsNotEvidence) {
-  if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 with matplotlib is not installed";
+  ASSERT_TRUE(have_matplotlib()) << "/usr/bin/python3 with matplotlib is not installed (toolchain/setup.sh)";
   const std::string in = temp_path("other.json");
   std::ofstream(in) << "{\"schema\": \"something-else\"}";
   const std::string cmd = "/usr/bin/python3 " + tool() + " " + in + " --out-dir " + temp_path("x") + " 2>/dev/null";
   const int rc = std::system(cmd.c_str());
   EXPECT_TRUE(WIFEXITED(rc));
   EXPECT_EQ(WEXITSTATUS(rc), 1);
+}
+
+TEST(EvidenceReportTool, PutsTheCoreInstructionCountFirstAndRejectsAMalformedOne) {
+  ASSERT_TRUE(have_matplotlib()) << "/usr/bin/python3 with matplotlib is not installed (toolchain/setup.sh)";
+  const std::string in = temp_path("evidence_cg.json");
+  std::string err;
+  ASSERT_TRUE(rt::write_json_file(in, sim_evidence(), &err)) << err;
+  const std::string core = temp_path("core_cg.json");
+  std::ofstream(core) << R"({"core_step_instructions": 50242, "steps": 2000, "scene": "test scene"})";
+  const std::string out = temp_path("report_cg");
+  std::filesystem::remove_all(out);
+  const std::string cmd =
+      "/usr/bin/python3 " + tool() + " " + in + " --out-dir " + out + " --no-plots --core-instructions " + core + " >/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const std::string text = read_text(out + "/evidence.md");
+  const auto cg = text.find("**50,242 instructions**");
+  ASSERT_NE(cg, std::string::npos) << text;
+  EXPECT_LT(cg, text.find("**Real-time run:")) << "the instruction count is the first entry";
+  for (const char* bad : {R"({"steps": 2000})", R"({"core_step_instructions": 0})", R"({"core_step_instructions": "many"})",
+                          "not json"}) {
+    std::ofstream(core) << bad;
+    const std::string c2 = "/usr/bin/python3 " + tool() + " " + in + " --out-dir " + out +
+                           " --no-plots --core-instructions " + core + " 2>/dev/null";
+    const int rc = std::system(c2.c_str());
+    EXPECT_TRUE(WIFEXITED(rc));
+    EXPECT_EQ(WEXITSTATUS(rc), 1) << bad;
+  }
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "cellguard/camera/camera_driver.hpp"
 
 #include <algorithm>
+#include <opencv2/core.hpp>
 
 #include "cellguard/driver_common/clock.hpp"
 
@@ -203,6 +204,10 @@ bool CameraDriver::start() {
     return false;
   }
   stop_.store(false, std::memory_order_release);
+  // One thread: OpenCV's parallel_for pool would spread each frame over every CPU (including
+  // the control loop's) and make the driver's timing depend on the machine's load. The measured
+  // pipeline takes about 0.5 ms of a 33 ms frame period on one thread (bench-vision).
+  cv::setNumThreads(1);
   thread_ = std::thread([this] { run(); });
   return true;
 }

@@ -68,6 +68,8 @@ core::Status CameraRenderer::init(const core::CameraModel& camera, const CameraR
     neg.convertTo(noise_neg_, out_type);
   }
   offset_rng_ = cv::RNG(options.noise_seed ^ 0x9E3779B97F4A7C15ULL);
+  last_ox_ = -1;
+  last_oy_ = -1;
   return Status::success();
 }
 
@@ -299,8 +301,16 @@ int CameraRenderer::render(const Scene& scene, cv::Mat& out) {
   }
 
   if (!noise_pos_.empty()) {
-    const int ox = offset_rng_.uniform(0, noise_pad_);
-    const int oy = offset_rng_.uniform(0, noise_pad_);
+    int ox = offset_rng_.uniform(0, noise_pad_);
+    int oy = offset_rng_.uniform(0, noise_pad_);
+    // Never the previous frame's offset: a static scene would repeat a frame bit for bit (about
+    // once in noise_pad^2 frames), which a camera pipeline rightly calls frozen. A real sensor's
+    // noise never repeats; stepping to the next offset keeps the sequence deterministic.
+    if (ox == last_ox_ && oy == last_oy_) {
+      ox = (ox + 1) % noise_pad_;
+    }
+    last_ox_ = ox;
+    last_oy_ = oy;
     const cv::Rect roi(ox, oy, width(), height());
     cv::add(out, noise_pos_(roi), out);
     cv::subtract(out, noise_neg_(roi), out);

@@ -39,9 +39,25 @@ struct LoopInputs {
   const HeartbeatSource* external_heartbeat{nullptr};  ///< external-tracker receiver thread
 };
 
-/// Where the loop's outputs go. outputs is required; record and events are optional.
+/// Wakes the publisher thread when the loop has pushed a TickOutputs, so the publisher sleeps
+/// instead of polling the output ring. Called on the loop thread right after a successful push:
+/// an implementation must be real-time safe (no heap, no lock, bounded; e.g. an atomic
+/// increment and a FUTEX_WAKE). Implemented outside rt (the DDS link's doorbell).
+class OutputNotifier {
+ public:
+  OutputNotifier() = default;
+  OutputNotifier(const OutputNotifier&) = delete;
+  OutputNotifier& operator=(const OutputNotifier&) = delete;
+  virtual void outputs_ready() noexcept = 0;
+
+ protected:
+  ~OutputNotifier() = default;
+};
+
+/// Where the loop's outputs go. outputs is required; record, events and notify are optional.
 struct LoopOutputs {
   OutputRing* outputs{nullptr};  ///< every tick's TickOutputs, for the publisher thread
+  OutputNotifier* notify{nullptr};  ///< told after every successful push to outputs
   RecordRing* record{nullptr};   ///< record log entries (SR-11), for the record writer thread
   EventRing* events{nullptr};    ///< state changes and faults, for the logger thread
 };

@@ -36,6 +36,7 @@ struct RuntimeOptions {
   Clock* clock{nullptr};                   ///< nullptr = CLOCK_MONOTONIC
   const RealtimeSystem* realtime{nullptr}; ///< nullptr = the real OS
   std::shared_ptr<spdlog::logger> logger;  ///< nullptr = spdlog's default logger
+  OutputNotifier* output_notifier{nullptr}; ///< woken after each output push (publisher's doorbell)
 };
 
 class Runtime {

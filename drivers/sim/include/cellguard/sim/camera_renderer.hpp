@@ -67,6 +67,8 @@ class CameraRenderer {
   cv::Mat noise_neg_;            // |noise| where noise < 0
   cv::RNG offset_rng_{1};
   int noise_pad_{0};
+  int last_ox_{-1};              // previous frame's noise offset (never reused twice in a row)
+  int last_oy_{-1};
 };
 
 }  // namespace cellguard::sim
