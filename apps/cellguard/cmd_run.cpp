@@ -81,10 +81,9 @@ class TeeSink final : public driver_common::RecordSink<T> {
  public:
   TeeSink(LoopRing& loop, MonitorRing* monitor) noexcept : loop_(loop), monitor_(monitor) {}
   bool try_push(const T& r) noexcept override {
-    if (monitor_ != nullptr && !monitor_->try_push(r)) monitor_->count_drop();
-    if (loop_.try_push(r)) return true;
-    loop_.count_drop();
-    return false;
+    // A full ring counts its own drop (SpscRing::try_push): counting here again would double it.
+    if (monitor_ != nullptr) (void)monitor_->try_push(r);
+    return loop_.try_push(r);
   }
 
  private:
@@ -274,6 +273,11 @@ int run_controller(const RunArgs& a) {
     d.robot_remote_stamp_ns = robot_rx.counters().last_remote_stamp_ns.load(std::memory_order_relaxed);
     const rt::RingDrops drops = runtime.loop().ring_drops();
     d.ring_drops = drops.camera + drops.kinect + drops.external + drops.robot + drops.outputs;
+    // The loop runner's own timing counters (written by the loop thread, relaxed atomics).
+    const rt::TimingEvidence& ev = runtime.runner().evidence();
+    d.deadline_misses = ev.counters.deadline_misses.load(std::memory_order_relaxed);
+    d.overruns = ev.counters.missed_periods.load(std::memory_order_relaxed);
+    d.worst_cycle_ns = ev.stage(rt::Stage::kTickTotal).max_ns();
     return true;
   };
   link::OutputPublisher publisher(participant, std::move(ps));

@@ -127,7 +127,7 @@ void ControlLoop::request_final_stop() noexcept { final_stop_requested_.store(tr
 
 std::size_t ControlLoop::read_skeletons(SkeletonRing* ring,
                                         std::array<core::SkeletonFrame, core::kMaxSkeletonFramesPerTick>& buf,
-                                        StreamId s) noexcept {
+                                        StreamId s, std::int64_t now_ns) noexcept {
   if (ring == nullptr) {
     return 0;
   }
@@ -141,7 +141,7 @@ std::size_t ControlLoop::read_skeletons(SkeletonRing* ring,
   std::size_t n = 0;
   while (n < core::kMaxSkeletonFramesPerTick && ring->try_pop(buf[n])) {
     ++c.received;
-    const RecordVerdict v = watchdogs_[idx(s)].observe(buf[n].seq, buf[n].stamp_ns);
+    const RecordVerdict v = watchdogs_[idx(s)].observe(buf[n].seq, buf[n].stamp_ns, now_ns);
     accumulate(c, v);
     if (v != RecordVerdict::kDuplicate) {
       ++n;  // a duplicate is overwritten by the next pop
@@ -330,7 +330,7 @@ void ControlLoop::tick(TickContext& ctx) noexcept {
     if (n > 0) {
       c.received += n;
       c.superseded += n - 1;
-      const RecordVerdict v = watchdogs_[idx(StreamId::kCamera)].observe(camera_.seq, camera_.stamp_ns);
+      const RecordVerdict v = watchdogs_[idx(StreamId::kCamera)].observe(camera_.seq, camera_.stamp_ns, now);
       accumulate(c, v);
       if (v != RecordVerdict::kDuplicate) {
         in.camera = &camera_;
@@ -338,9 +338,9 @@ void ControlLoop::tick(TickContext& ctx) noexcept {
       }
     }
   }
-  in.kinect_count = read_skeletons(in_.kinect, kinect_, StreamId::kKinect);
+  in.kinect_count = read_skeletons(in_.kinect, kinect_, StreamId::kKinect, now);
   in.kinect = in.kinect_count > 0 ? kinect_.data() : nullptr;
-  in.external_count = read_skeletons(in_.external, external_, StreamId::kExternalSkeleton);
+  in.external_count = read_skeletons(in_.external, external_, StreamId::kExternalSkeleton, now);
   in.external = in.external_count > 0 ? external_.data() : nullptr;
   {
     StreamCounters& c = status_.streams[idx(StreamId::kRobot)];
@@ -353,7 +353,7 @@ void ControlLoop::tick(TickContext& ctx) noexcept {
     if (n > 0) {
       c.received += n;
       c.superseded += n - 1;
-      const RecordVerdict v = watchdogs_[idx(StreamId::kRobot)].observe(robot_.seq, robot_.stamp_ns);
+      const RecordVerdict v = watchdogs_[idx(StreamId::kRobot)].observe(robot_.seq, robot_.stamp_ns, now);
       accumulate(c, v);
       if (v != RecordVerdict::kDuplicate) {
         in.robot = &robot_;

@@ -153,16 +153,22 @@ void LoopRunner::one_tick() noexcept {
     bump(k.deadline_misses);
     bump(k.missed_periods, missed);
     consecutive_misses_ += missed;
+    miss_debt_ += missed;
     on_time_streak_ = 0;
   } else {
     next_release_ns_ = release + period;
     consecutive_misses_ = 0;
     ++on_time_streak_;
+    // Leaky bucket: an on-time tick pays back one missed period; a healthy streak forgives all.
+    // One burst counts exactly as consecutive misses; bursts that keep coming back before the
+    // debt is paid (a loop degraded to a fraction of its rate by slow ticks separated by single
+    // on-time ones) accumulate instead of resetting on every on-time tick.
+    miss_debt_ = on_time_streak_ >= params_.overrun_clear_ticks || miss_debt_ == 0 ? 0 : miss_debt_ - 1;
   }
   if (consecutive_misses_ > k.max_consecutive_misses.load(std::memory_order_relaxed)) {
     k.max_consecutive_misses.store(consecutive_misses_, std::memory_order_relaxed);
   }
-  if (!overrun_fault_ && consecutive_misses_ >= params_.max_consecutive_overruns) {
+  if (!overrun_fault_ && miss_debt_ >= params_.max_consecutive_overruns) {
     overrun_fault_ = true;
     bump(k.overrun_faults);
   } else if (overrun_fault_ && on_time_streak_ >= params_.overrun_clear_ticks) {

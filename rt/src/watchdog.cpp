@@ -7,13 +7,23 @@ void StreamWatchdog::configure(const StreamWatchdogConfig& c) noexcept {
   seen_ = false;
   frozen_ = false;
   out_of_order_ = false;
+  bad_stamp_ = false;
   last_seq_ = 0;
   last_stamp_ns_ = 0;
   counters_ = {};
 }
 
-RecordVerdict StreamWatchdog::observe(std::uint64_t seq, std::int64_t stamp_ns) noexcept {
+RecordVerdict StreamWatchdog::observe(std::uint64_t seq, std::int64_t stamp_ns, std::int64_t now_ns) noexcept {
   ++counters_.received;
+  if (stamp_ns <= 0 || stamp_ns > now_ns + cfg_.future_tolerance_ns) {
+    // Not a capture time of this clock. Never adopted as the reference: a far-future stamp
+    // would make every later correct record look out of order, a negative one would make the
+    // age overflow. The stream is invalid until a record with a plausible stamp arrives.
+    ++counters_.bad_stamp;
+    bad_stamp_ = true;
+    return RecordVerdict::kOutOfOrder;
+  }
+  bad_stamp_ = false;
   if (!seen_) {
     seen_ = true;
     last_seq_ = seq;
@@ -49,6 +59,9 @@ core::StreamHealth StreamWatchdog::evaluate(std::int64_t now_ns) const noexcept 
   using core::StreamHealth;
   if (!cfg_.enabled) {
     return StreamHealth::kDisabled;
+  }
+  if (bad_stamp_) {
+    return StreamHealth::kInvalid;
   }
   if (!seen_) {
     return StreamHealth::kMissing;

@@ -259,7 +259,7 @@ int main(int argc, char** argv) {
         pub.publish(out);  // breakdown only: DDS write on the loop thread (never in cellguard)
         continue;
       }
-      if (!ring->try_push(out)) ring->count_drop();
+      (void)ring->try_push(out);  // a full ring counts the drop
       bell.ring();
     }
   });

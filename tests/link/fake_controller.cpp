@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
       std::printf("{\"event\": \"fault\", \"t_ns\": %" PRId64 ", \"seq\": %" PRIu64 "}\n", out.command.stamp_ns, seq);
       std::fflush(stdout);
     }
-    if (!ring->try_push(out)) ring->count_drop();
+    (void)ring->try_push(out);  // a full ring counts the drop
     bell.ring();
     next += period_ns;
     cellguard::test::sleep_until_ns(next);

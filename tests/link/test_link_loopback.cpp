@@ -59,7 +59,7 @@ TEST(LinkLoopback, SR07_LoopThreadAllocatesNothingWhilePublishingAtFullRate) {
     }
     const rt::alloc::ThreadCounts before = rt::alloc::this_thread();
     for (std::uint64_t i = 101; i <= 2100; ++i) {
-      if (!ring->try_push(test::pattern_outputs(i, core::OverrideCommand::kFollowPath, next))) ring->count_drop();
+      (void)ring->try_push(test::pattern_outputs(i, core::OverrideCommand::kFollowPath, next));  // a full ring counts the drop
       bell.ring();
       next += 1'000'000;
       test::sleep_until_ns(next);
@@ -204,6 +204,61 @@ TEST(LinkLoopback, ReceiverRejectsAndCountsBadRobotStates) {
     EXPECT_LE(r.stamp_ns, mono_ns());
   }
   EXPECT_EQ(status.errors(), 4U);
+}
+
+// A robot interface that keeps publishing its last cached state (new sequence numbers, the same
+// capture stamp) must not look fresh after restamping: every copy keeps the first one's local
+// stamp, so the loop's watchdog sees the stream frozen and then stale (SR-01). A peer stamp
+// of zero is rejected as out of range.
+TEST(LinkLoopback, ReceiverDoesNotRefreshAPeerThatRepeatsOldData_SR01) {
+  Participant ctl(loopback_params("rxrep"));
+  Participant robot(loopback_params("rxrep"));
+  Sink sink;
+  driver_common::DriverStatus status;
+  Receiver rx(ctl, RxStream::kRobotState, InputLimits{10.0, 10.0}, &status);
+  rx.set_sink(&sink);
+  rx.start();
+  wire::RobotState proto{};
+  RegisteredWriter w(robot, Topic::kRobotState, &proto);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (w.matched_readers() == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GT(w.matched_readers(), 0U);
+  auto state = [](std::uint64_t seq, std::int64_t stamp) {
+    core::RobotState r;
+    r.stamp_ns = stamp;
+    r.seq = seq;
+    r.tcp_pos_m = {0.5, 0.0, 0.4};
+    wire::RobotState x{};
+    to_wire(r, x);
+    return x;
+  };
+  wire::RobotState s = state(1, 1'000'000);
+  ASSERT_GE(w.write(&s), 0);
+  for (std::uint64_t seq = 2; seq <= 4; ++seq) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    s = state(seq, 1'000'000);  // the same cached state again
+    ASSERT_GE(w.write(&s), 0);
+  }
+  s = state(5, 0);  // no capture time at all
+  ASSERT_GE(w.write(&s), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(3));
+  s = state(6, 2'000'000);  // the peer's clock moves again: new data
+  ASSERT_GE(w.write(&s), 0);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (rx.counters().accepted.load() + rx.counters().rejected_total() < 6 && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  rx.stop();
+  EXPECT_EQ(rx.counters().accepted.load(), 5U);
+  EXPECT_EQ(rx.counters().rejected[static_cast<std::size_t>(RxError::kOutOfRange)].load(), 1U);
+  const std::lock_guard<std::mutex> lock(sink.mu);
+  ASSERT_EQ(sink.got.size(), 5U);
+  for (std::size_t i = 1; i < 4; ++i) {
+    EXPECT_EQ(sink.got[i].stamp_ns, sink.got[0].stamp_ns) << "copy " << i << " must not look fresh";
+  }
+  EXPECT_GT(sink.got[4].stamp_ns, sink.got[0].stamp_ns) << "new data gets its receive time";
 }
 
 // link.shared_clock: peers on this host's clock keep their capture stamps, so a stream that

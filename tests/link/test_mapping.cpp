@@ -204,5 +204,26 @@ TEST(Mapping, SequenceGuardRejectsBackwardsThenRebaselines) {
   EXPECT_EQ(g.last(), 3U);
 }
 
+// A peer whose capture stamp stops advancing keeps its previous local stamp (the loop's
+// watchdog then sees the stream frozen, and stale after its max age: SR-01), while records
+// taken in one batch (same receive time) still get strictly increasing local stamps.
+TEST(Mapping, RemoteStamperRestampsOnlyWhileThePeersStampAdvances_SR01) {
+  RemoteStamper st;
+  EXPECT_EQ(st.stamp(/*remote=*/100, /*rx=*/1'000), 1'000);
+  EXPECT_EQ(st.stamp(133, 1'040), 1'040);
+  // The peer re-sends its last state under new sequence numbers: same remote stamp.
+  EXPECT_EQ(st.stamp(133, 1'080), 1'040);
+  EXPECT_EQ(st.stamp(133, 5'000), 1'040) << "must age, not look fresh";
+  EXPECT_EQ(st.stamp(120, 5'100), 1'040) << "a stamp going back is not new data either";
+  // Two new records in one batch: one receive time, strictly increasing local stamps.
+  EXPECT_EQ(st.stamp(166, 6'000), 6'000);
+  EXPECT_EQ(st.stamp(200, 6'000), 6'001);
+  EXPECT_EQ(st.stamp(233, 5'990), 6'002) << "never backwards, even if rx went back";
+  // After a peer restart (its clock restarted too) the next record is a new baseline.
+  st.reset();
+  EXPECT_EQ(st.stamp(7, 9'000), 9'000);
+  EXPECT_EQ(st.stamp(8, 9'010), 9'010);
+}
+
 }  // namespace
 }  // namespace cellguard::link

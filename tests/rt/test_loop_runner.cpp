@@ -129,6 +129,36 @@ TEST(LoopRunnerSim, IsolatedOverrunsBelowTheBoundNeverFault) {
   EXPECT_EQ(k.missed_periods.load(), 300U);
 }
 
+// A loop slowed to a fraction of its rate: every other tick overruns by 8 periods, the ticks
+// between are on time. No run of consecutive misses reaches the bound of 10, but the missed
+// periods are never paid back by on-time ticks: the leaky bucket fills and faults (SR-08).
+TEST(LoopRunnerSim, RecurringBurstsWithShortGapsAddUpAndFault) {
+  SimClock clock(0);
+  SlowStep step;
+  step.clock = &clock;
+  step.seen.reserve(100);
+  step.work_ns = [](std::uint64_t t) { return t % 2 == 0 ? 8'500'000 : 100'000; };
+  LoopRunner r(step, params(/*bound=*/10, /*clear=*/5), clock);
+  r.run_ticks(2);  // tick 2: 8 missed, debt 8
+  EXPECT_EQ(r.active_faults() & kFaultLoopOverrun, 0U);
+  r.run_ticks(1);  // tick 3 on time: debt 7
+  EXPECT_EQ(r.active_faults() & kFaultLoopOverrun, 0U);
+  r.run_ticks(1);  // tick 4: 8 more, debt 15
+  EXPECT_NE(r.active_faults() & kFaultLoopOverrun, 0U);
+  const LoopCounters& k = r.evidence().counters;
+  EXPECT_EQ(k.max_consecutive_misses.load(), 8U) << "no single run reached the bound";
+  EXPECT_EQ(k.overrun_faults.load(), 1U);
+  // Healthy again: the fault clears after overrun_clear_ticks on-time ticks, and a later single
+  // burst below the bound does not fault (the streak forgave the old debt).
+  step.work_ns = [](std::uint64_t) { return 100'000; };
+  r.run_ticks(5);
+  EXPECT_EQ(r.active_faults() & kFaultLoopOverrun, 0U);
+  step.work_ns = [](std::uint64_t) { return 9'500'000; };
+  r.run_ticks(1);  // 9 missed: below the bound
+  EXPECT_EQ(r.active_faults() & kFaultLoopOverrun, 0U);
+  EXPECT_EQ(k.overrun_faults.load(), 1U);
+}
+
 TEST(LoopRunnerSim, LongStallIsOneOverrunOfManyPeriodsAndFaults) {
   SimClock clock(0);
   SlowStep step;

@@ -32,22 +32,22 @@ TEST(StreamWatchdog, DisabledMissingOkStale) {
   EXPECT_EQ(w.evaluate(0), StreamHealth::kDisabled);
   w.configure(cfg());
   EXPECT_EQ(w.evaluate(kSec), StreamHealth::kMissing);
-  EXPECT_EQ(w.observe(1, kSec), RecordVerdict::kFresh);
+  EXPECT_EQ(w.observe(1, kSec, kSec), RecordVerdict::kFresh);
   EXPECT_EQ(w.evaluate(kSec + 100 * kMs), StreamHealth::kOk) << "exactly max_age is still fresh";
   EXPECT_EQ(w.evaluate(kSec + 100 * kMs + 1), StreamHealth::kStale);
-  EXPECT_EQ(w.observe(2, kSec + 150 * kMs), RecordVerdict::kFresh);
+  EXPECT_EQ(w.observe(2, kSec + 150 * kMs, kSec + 150 * kMs), RecordVerdict::kFresh);
   EXPECT_EQ(w.evaluate(kSec + 160 * kMs), StreamHealth::kOk) << "recovered by a fresh record";
 }
 
 TEST(StreamWatchdog, DuplicateAndStuckStampAreFrozenUntilFreshData) {
   StreamWatchdog w;
   w.configure(cfg());
-  EXPECT_EQ(w.observe(5, kSec), RecordVerdict::kFresh);
-  EXPECT_EQ(w.observe(5, kSec), RecordVerdict::kDuplicate);
+  EXPECT_EQ(w.observe(5, kSec, kSec), RecordVerdict::kFresh);
+  EXPECT_EQ(w.observe(5, kSec, kSec), RecordVerdict::kDuplicate);
   EXPECT_EQ(w.evaluate(kSec + kMs), StreamHealth::kFrozen);
-  EXPECT_EQ(w.observe(6, kSec), RecordVerdict::kStampStuck);
+  EXPECT_EQ(w.observe(6, kSec, kSec), RecordVerdict::kStampStuck);
   EXPECT_EQ(w.evaluate(kSec + kMs), StreamHealth::kFrozen);
-  EXPECT_EQ(w.observe(7, kSec + 33 * kMs), RecordVerdict::kFresh);
+  EXPECT_EQ(w.observe(7, kSec + 33 * kMs, kSec + 33 * kMs), RecordVerdict::kFresh);
   EXPECT_EQ(w.evaluate(kSec + 34 * kMs), StreamHealth::kOk);
   EXPECT_EQ(w.counters().duplicates, 1U);
   EXPECT_EQ(w.counters().stamp_stuck, 1U);
@@ -56,11 +56,11 @@ TEST(StreamWatchdog, DuplicateAndStuckStampAreFrozenUntilFreshData) {
 TEST(StreamWatchdog, BackwardsSequenceOrTimeIsInvalidUntilItAdvancesPastTheNewest) {
   StreamWatchdog w;
   w.configure(cfg());
-  w.observe(10, kSec);
-  EXPECT_EQ(w.observe(3, kSec + kMs), RecordVerdict::kOutOfOrder) << "sequence restarted";
+  w.observe(10, kSec, kSec);
+  EXPECT_EQ(w.observe(3, kSec + kMs, kSec + kMs), RecordVerdict::kOutOfOrder) << "sequence restarted";
   EXPECT_EQ(w.evaluate(kSec + 2 * kMs), StreamHealth::kInvalid);
-  EXPECT_EQ(w.observe(11, kSec - kMs), RecordVerdict::kOutOfOrder) << "capture time went back";
-  EXPECT_EQ(w.observe(11, kSec + 3 * kMs), RecordVerdict::kFresh);
+  EXPECT_EQ(w.observe(11, kSec - kMs, kSec - kMs), RecordVerdict::kOutOfOrder) << "capture time went back";
+  EXPECT_EQ(w.observe(11, kSec + 3 * kMs, kSec + 3 * kMs), RecordVerdict::kFresh);
   EXPECT_EQ(w.evaluate(kSec + 4 * kMs), StreamHealth::kOk);
   EXPECT_EQ(w.counters().out_of_order, 2U);
 }
@@ -68,9 +68,33 @@ TEST(StreamWatchdog, BackwardsSequenceOrTimeIsInvalidUntilItAdvancesPastTheNewes
 TEST(StreamWatchdog, StampInTheFutureIsInvalid) {
   StreamWatchdog w;
   w.configure(cfg());
-  w.observe(1, kSec + 6 * kMs);
+  EXPECT_EQ(w.observe(1, kSec + 6 * kMs, kSec + kMs), RecordVerdict::kFresh) << "within the 5 ms tolerance";
   EXPECT_EQ(w.evaluate(kSec), StreamHealth::kInvalid);
-  EXPECT_EQ(w.evaluate(kSec + kMs), StreamHealth::kOk) << "within the 5 ms tolerance";
+  EXPECT_EQ(w.evaluate(kSec + kMs), StreamHealth::kOk);
+}
+
+// A stamp far in the future (a peer's clock an hour ahead) or not a time at all (<= 0) makes the
+// stream invalid but is never adopted as the reference: the next plausible record recovers the
+// stream at once instead of being rejected as "older" until the clock catches up, and the age
+// arithmetic never sees a negative stamp.
+TEST(StreamWatchdog, ImplausibleStampIsInvalidAndNeverBecomesTheReference_SR01) {
+  StreamWatchdog w;
+  w.configure(cfg());
+  EXPECT_EQ(w.observe(1, kSec, kSec), RecordVerdict::kFresh);
+  EXPECT_EQ(w.observe(2, kSec + 3600 * kSec, kSec + kMs), RecordVerdict::kOutOfOrder);
+  EXPECT_EQ(w.evaluate(kSec + kMs), StreamHealth::kInvalid);
+  EXPECT_EQ(w.last_stamp_ns(), kSec) << "the future stamp must not become the reference";
+  EXPECT_EQ(w.observe(3, kSec + 2 * kMs, kSec + 2 * kMs), RecordVerdict::kFresh);
+  EXPECT_EQ(w.evaluate(kSec + 2 * kMs), StreamHealth::kOk) << "recovers with the next plausible record";
+  EXPECT_EQ(w.observe(4, -5 * kSec, kSec + 3 * kMs), RecordVerdict::kOutOfOrder);
+  EXPECT_EQ(w.evaluate(kSec + 3 * kMs), StreamHealth::kInvalid);
+  EXPECT_EQ(w.observe(5, 0, kSec + 4 * kMs), RecordVerdict::kOutOfOrder);
+  EXPECT_EQ(w.counters().bad_stamp, 3U);
+  // Never seen a plausible record: invalid (not merely missing) after a bad one.
+  StreamWatchdog fresh;
+  fresh.configure(cfg());
+  EXPECT_EQ(fresh.observe(1, -1, kSec), RecordVerdict::kOutOfOrder);
+  EXPECT_EQ(fresh.evaluate(kSec), StreamHealth::kInvalid);
 }
 
 TEST(Heartbeat, Verdicts) {

@@ -68,25 +68,25 @@ void copy_in(std::uint64_t* dst_words, const unsigned char* src, std::uint64_t b
   for (std::uint64_t i = 0; i < full; ++i) {
     std::uint64_t w;
     std::memcpy(&w, src + i * 8, 8);
-    store(dst_words[i], w, std::memory_order_relaxed);
+    store(dst_words[i], w, std::memory_order_release);
   }
   const std::uint64_t tail = bytes % 8;
   if (tail != 0) {
     std::uint64_t w = 0;
     std::memcpy(&w, src + full * 8, tail);
-    store(dst_words[full], w, std::memory_order_relaxed);
+    store(dst_words[full], w, std::memory_order_release);
   }
 }
 
 void copy_out(unsigned char* dst, const std::uint64_t* src_words, std::uint64_t bytes) noexcept {
   const std::uint64_t full = bytes / 8;
   for (std::uint64_t i = 0; i < full; ++i) {
-    const std::uint64_t w = load(src_words[i], std::memory_order_relaxed);
+    const std::uint64_t w = load(src_words[i], std::memory_order_acquire);
     std::memcpy(dst + i * 8, &w, 8);
   }
   const std::uint64_t tail = bytes % 8;
   if (tail != 0) {
-    const std::uint64_t w = load(src_words[full], std::memory_order_relaxed);
+    const std::uint64_t w = load(src_words[full], std::memory_order_acquire);
     std::memcpy(dst + full * 8, &w, tail);
   }
 }
@@ -198,15 +198,19 @@ ShmError ShmFrameWriter::write(const FrameInfo& info, const void* data, std::uin
   auto* sh = reinterpret_cast<SlotHeader*>(slot);
   auto* payload = reinterpret_cast<std::uint64_t*>(slot + kSlotHeaderBytes);
 
+  // Seqlock without fences (ThreadSanitizer cannot check fences): every word of the slot is
+  // written with a release store after the odd lock, and read with an acquire load before the
+  // reader's second look at the lock. A reader that sees any new word therefore also sees the
+  // odd (or a later) lock value and retries. On x86-64 these are plain moves; on AArch64
+  // STLR/LDAR per word.
   const std::uint64_t lock = load(sh->lock, std::memory_order_relaxed);
   store(sh->lock, lock + 1, std::memory_order_relaxed);
-  std::atomic_thread_fence(std::memory_order_release);
-  store(sh->seq, s, std::memory_order_relaxed);
-  store(sh->stamp_ns, static_cast<std::uint64_t>(info.stamp_ns), std::memory_order_relaxed);
-  store(sh->width, info.width, std::memory_order_relaxed);
-  store(sh->height, info.height, std::memory_order_relaxed);
-  store(sh->format, static_cast<std::uint64_t>(info.format), std::memory_order_relaxed);
-  store(sh->payload_bytes, bytes, std::memory_order_relaxed);
+  store(sh->seq, s, std::memory_order_release);
+  store(sh->stamp_ns, static_cast<std::uint64_t>(info.stamp_ns), std::memory_order_release);
+  store(sh->width, info.width, std::memory_order_release);
+  store(sh->height, info.height, std::memory_order_release);
+  store(sh->format, static_cast<std::uint64_t>(info.format), std::memory_order_release);
+  store(sh->payload_bytes, bytes, std::memory_order_release);
   copy_in(payload, static_cast<const unsigned char*>(data), bytes);
   store(sh->lock, lock + 2, std::memory_order_release);
   store(h->latest_seq, s, std::memory_order_release);
@@ -327,12 +331,13 @@ ShmError ShmFrameReader::read_latest(std::uint64_t after_seq, void* dst, std::ui
     if ((l1 & 1U) != 0) {
       continue;  // writer inside this slot: the ring has lapped us; take the newer latest
     }
-    const std::uint64_t seq = load(sh->seq, std::memory_order_relaxed);
-    const std::uint64_t stamp = load(sh->stamp_ns, std::memory_order_relaxed);
-    const std::uint64_t w = load(sh->width, std::memory_order_relaxed);
-    const std::uint64_t hgt = load(sh->height, std::memory_order_relaxed);
-    const std::uint64_t fmt = load(sh->format, std::memory_order_relaxed);
-    const std::uint64_t bytes = load(sh->payload_bytes, std::memory_order_relaxed);
+    // Acquire loads (see write()): the lock's second load below cannot move before them.
+    const std::uint64_t seq = load(sh->seq, std::memory_order_acquire);
+    const std::uint64_t stamp = load(sh->stamp_ns, std::memory_order_acquire);
+    const std::uint64_t w = load(sh->width, std::memory_order_acquire);
+    const std::uint64_t hgt = load(sh->height, std::memory_order_acquire);
+    const std::uint64_t fmt = load(sh->format, std::memory_order_acquire);
+    const std::uint64_t bytes = load(sh->payload_bytes, std::memory_order_acquire);
     if (seq != s) {
       continue;  // lapped: the slot already holds a newer frame; take the newer latest
     }
@@ -345,7 +350,6 @@ ShmError ShmFrameReader::read_latest(std::uint64_t after_seq, void* dst, std::ui
     if (fits) {
       copy_out(static_cast<unsigned char*>(dst), payload, bytes);
     }
-    std::atomic_thread_fence(std::memory_order_acquire);
     const std::uint64_t l2 = load(sh->lock, std::memory_order_relaxed);
     if (l1 != l2) {
       continue;  // torn: overwritten while we copied

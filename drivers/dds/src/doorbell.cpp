@@ -18,8 +18,9 @@ static_assert(sizeof(std::atomic<std::uint32_t>) == sizeof(std::uint32_t));
 }  // namespace
 
 void Doorbell::ring() noexcept {
-  count_.fetch_add(1, std::memory_order_acq_rel);
-  // seq_cst pairs with the consumer's store to sleeping_ followed by its re-check of count_.
+  // Both seq_cst: the store-load pair (count_ then sleeping_ here, sleeping_ then count_ in
+  // wait()) needs a single total order, or ring() could miss a publisher about to sleep.
+  count_.fetch_add(1, std::memory_order_seq_cst);
   if (sleeping_.load(std::memory_order_seq_cst) != 0) {
     futex(&count_, FUTEX_WAKE_PRIVATE, 1, nullptr);
   }

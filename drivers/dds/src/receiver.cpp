@@ -88,6 +88,20 @@ void Receiver::reject(RxError e) noexcept {
   if (status_ != nullptr) status_->add_error();
 }
 
+RxError Receiver::admit(std::uint64_t seq, std::int64_t remote_stamp_ns) noexcept {
+  // CLOCK_MONOTONIC stamps are positive: zero or negative is a broken peer, not a time.
+  if (remote_stamp_ns <= 0) return RxError::kOutOfRange;
+  const RxError e = seq_.accept(seq);
+  if (e != RxError::kNone) stamper_.reset();  // a restarted peer's clock may restart too
+  return e;
+}
+
+std::int64_t Receiver::local_stamp(std::int64_t remote_stamp_ns, std::int64_t rx_ns) noexcept {
+  // Shared clock: keep the capture stamp (a late but steady stream is seen as stale). Else the
+  // watchdog's clock is ours: stamp on receipt while the peer's stamp advances (RemoteStamper).
+  return limits_.peer_clock_shared ? remote_stamp_ns : stamper_.stamp(remote_stamp_ns, rx_ns);
+}
+
 void Receiver::handle(const void* sample, std::int64_t rx_ns) noexcept {
   bool pushed = false;
   std::int64_t remote_stamp = 0;
@@ -96,9 +110,9 @@ void Receiver::handle(const void* sample, std::int64_t rx_ns) noexcept {
       const auto& w = *static_cast<const wire::RobotState*>(sample);
       core::RobotState r;
       if (const RxError e = from_wire(w, limits_, r); e != RxError::kNone) return reject(e);
-      if (const RxError e = seq_.accept(w.seq); e != RxError::kNone) return reject(e);
+      if (const RxError e = admit(w.seq, r.stamp_ns); e != RxError::kNone) return reject(e);
       remote_stamp = r.stamp_ns;
-      if (!limits_.peer_clock_shared) r.stamp_ns = rx_ns;  // the watchdog's clock is ours (header)
+      r.stamp_ns = local_stamp(r.stamp_ns, rx_ns);
       pushed = robot_sink_ != nullptr && robot_sink_->try_push(r);
       break;
     }
@@ -106,9 +120,9 @@ void Receiver::handle(const void* sample, std::int64_t rx_ns) noexcept {
       const auto& w = *static_cast<const wire::ObstacleFrame*>(sample);
       core::ObstacleFrame f;
       if (const RxError e = from_wire(w, limits_, f); e != RxError::kNone) return reject(e);
-      if (const RxError e = seq_.accept(w.seq); e != RxError::kNone) return reject(e);
+      if (const RxError e = admit(w.seq, f.stamp_ns); e != RxError::kNone) return reject(e);
       remote_stamp = f.stamp_ns;
-      if (!limits_.peer_clock_shared) f.stamp_ns = rx_ns;
+      f.stamp_ns = local_stamp(f.stamp_ns, rx_ns);
       pushed = obstacle_sink_ != nullptr && obstacle_sink_->try_push(f);
       break;
     }
@@ -117,9 +131,9 @@ void Receiver::handle(const void* sample, std::int64_t rx_ns) noexcept {
       const auto& w = *static_cast<const wire::SkeletonFrame*>(sample);
       core::SkeletonFrame f;
       if (const RxError e = from_wire(w, limits_, f); e != RxError::kNone) return reject(e);
-      if (const RxError e = seq_.accept(w.seq); e != RxError::kNone) return reject(e);
+      if (const RxError e = admit(w.seq, f.stamp_ns); e != RxError::kNone) return reject(e);
       remote_stamp = f.stamp_ns;
-      if (!limits_.peer_clock_shared) f.stamp_ns = rx_ns;
+      f.stamp_ns = local_stamp(f.stamp_ns, rx_ns);
       pushed = skeleton_sink_ != nullptr && skeleton_sink_->try_push(f);
       break;
     }
@@ -146,7 +160,8 @@ std::size_t Receiver::poll(std::int64_t now) noexcept {
     for (std::size_t i = 0; i < kTakeBatch; ++i) ptrs[i] = samples_.get() + i * sample_size_;
     const dds_return_t n = dds_take(reader_.get(), ptrs, infos, kTakeBatch, kTakeBatch);
     if (n <= 0) break;
-    // One receive time for the batch: they were all waiting when we woke.
+    // One receive time for the batch (they were all waiting when we woke); RemoteStamper keeps
+    // the local stamps strictly increasing within it.
     const std::int64_t rx = now_ns();
     for (dds_return_t i = 0; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);

@@ -139,7 +139,7 @@ class ControlLoop final : public Tickable {
 
  private:
   std::size_t read_skeletons(SkeletonRing* ring, std::array<core::SkeletonFrame, core::kMaxSkeletonFramesPerTick>& buf,
-                             core::StreamId s) noexcept;
+                             core::StreamId s, std::int64_t now_ns) noexcept;
   void check_heartbeat_of(const HeartbeatSource* hb, core::StreamId s, std::int64_t now_ns, std::uint64_t tick,
                           core::InputHealth& health) noexcept;
   void record_tick(const core::TickInputs& in, const TickContext& ctx, const core::TickOutputs& out) noexcept;

@@ -101,6 +101,7 @@ class LoopRunner {
   std::int64_t next_release_ns_{0};
   std::uint64_t tick_{0};
   std::uint64_t consecutive_misses_{0};
+  std::uint64_t miss_debt_{0};  // missed periods not yet paid back by on-time ticks (leaky bucket)
   std::uint64_t on_time_streak_{0};
   bool overrun_fault_{false};
   bool allocation_fault_{false};

@@ -22,7 +22,9 @@ struct LoopParams {
   int cpu{-1};                        ///< loop.cpu: CPU to pin the loop thread to, -1 = none
   RealtimeMode realtime_mode{RealtimeMode::kEnforce};  ///< loop.realtime_mode: enforce|permissive
   /// loop.max_consecutive_overruns: this many missed deadlines in a row (a tick that overran k
-  /// periods counts k) raise kFaultLoopOverrun, i.e. a protective stop (SR-08).
+  /// periods counts k) raise kFaultLoopOverrun, i.e. a protective stop (SR-08). Bursts that
+  /// recur before as many on-time ticks have paid them back add up (a leaky bucket), so a loop
+  /// slowed to a fraction of its rate by repeated overruns faults too.
   std::uint32_t max_consecutive_overruns{10};
   /// loop.overrun_clear_ticks: on-time ticks in a row before the overrun fault clears (the
   /// supervisor's recovery hold-off follows).

@@ -21,7 +21,8 @@ enum class RecordVerdict : std::uint8_t {
   kFresh = 0,       ///< sequence and capture time advanced: hand it to the supervisor
   kDuplicate = 1,   ///< same sequence and stamp as the previous record: not new data (frozen)
   kStampStuck = 2,  ///< sequence advanced, capture time did not (frozen source): forwarded
-  kOutOfOrder = 3,  ///< sequence or capture time went backwards (invalid): forwarded
+  kOutOfOrder = 3,  ///< sequence or capture time went backwards, or the stamp is not a
+                    ///< plausible time (<= 0, beyond now + tolerance): invalid, forwarded
 };
 
 struct StreamWatchdogCounters {
@@ -29,6 +30,7 @@ struct StreamWatchdogCounters {
   std::uint64_t duplicates{0};
   std::uint64_t stamp_stuck{0};
   std::uint64_t out_of_order{0};
+  std::uint64_t bad_stamp{0};  ///< stamps <= 0 or beyond now + future tolerance (never adopted)
 };
 
 class StreamWatchdog {
@@ -36,8 +38,8 @@ class StreamWatchdog {
   /// Sets the limits and forgets everything seen. Not for the tick path.
   void configure(const StreamWatchdogConfig& c) noexcept;
 
-  /// Feeds one received record (in arrival order). Real-time safe.
-  RecordVerdict observe(std::uint64_t seq, std::int64_t stamp_ns) noexcept;
+  /// Feeds one received record (in arrival order) at the tick time now_ns. Real-time safe.
+  RecordVerdict observe(std::uint64_t seq, std::int64_t stamp_ns, std::int64_t now_ns) noexcept;
 
   /// Health at now_ns: kDisabled, kMissing (nothing yet), kInvalid (order broken or stamp in
   /// the future), kStale (too old), kFrozen (not advancing), else kOk. Real-time safe.
@@ -53,6 +55,7 @@ class StreamWatchdog {
   bool seen_{false};
   bool frozen_{false};
   bool out_of_order_{false};
+  bool bad_stamp_{false};
   std::uint64_t last_seq_{0};
   std::int64_t last_stamp_ns_{0};
   StreamWatchdogCounters counters_{};

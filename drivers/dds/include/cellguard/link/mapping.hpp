@@ -89,4 +89,30 @@ class SequenceGuard {
   bool have_{false};
 };
 
+/// Local stamp of received records when the peer's clock is not ours (link.shared_clock false):
+/// the loop's watchdogs age records on this host's clock, so records are stamped on receipt, but
+/// only while the peer's own capture stamp advances. A peer that re-sends old data under new
+/// sequence numbers (a robot interface repeating its last cached state, a sensor node repeating
+/// a frame) keeps the previous local stamp: the watchdog sees the stamp stuck (frozen), then the
+/// age grow (stale). Local stamps are strictly increasing (two samples taken in one batch never
+/// look stuck). reset() after a peer restart (its sequence restarted): a new remote baseline.
+class RemoteStamper {
+ public:
+  /// The local stamp for a record the peer stamped remote_ns, received at rx_ns. Real-time safe.
+  [[nodiscard]] std::int64_t stamp(std::int64_t remote_ns, std::int64_t rx_ns) noexcept {
+    if (!have_ || remote_ns > last_remote_) {
+      last_local_ = have_ && rx_ns <= last_local_ ? last_local_ + 1 : rx_ns;
+      last_remote_ = remote_ns;
+      have_ = true;
+    }
+    return last_local_;
+  }
+  void reset() noexcept { have_ = false; }
+
+ private:
+  std::int64_t last_remote_{0};
+  std::int64_t last_local_{0};
+  bool have_{false};
+};
+
 }  // namespace cellguard::link

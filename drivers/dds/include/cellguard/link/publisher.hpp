@@ -23,9 +23,9 @@ struct Diagnostics {
   core::SupervisorState supervisor_state{core::SupervisorState::kStartup};
   core::InputHealth health{};
   std::uint64_t ticks{0};
-  std::uint64_t deadline_misses{0};
-  std::uint64_t overruns{0};
-  std::int64_t worst_cycle_ns{0};
+  std::uint64_t deadline_misses{0};  ///< loop ticks that ended after their deadline
+  std::uint64_t overruns{0};         ///< loop releases skipped because of overruns
+  std::int64_t worst_cycle_ns{0};    ///< longest tick (wake-up to end) so far
   std::uint64_t protective_stops{0};
   std::uint64_t invalid_records{0};
   std::uint64_t output_rejected{0};

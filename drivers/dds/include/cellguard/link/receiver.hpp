@@ -4,9 +4,12 @@
 // Each sample is validated (mapping.hpp) and sequence-checked; rejected samples are counted by
 // reason and never reach the loop (the loop's watchdog then sees the stream go stale, SR-01).
 // Accepted records are stamped with the LOCAL CLOCK_MONOTONIC receive time, because the peer
-// may be another machine whose monotonic clock means nothing here; the peer's stamp is kept
-// for diagnostics. With InputLimits::peer_clock_shared (same host or PTP) the peer's capture
-// stamps are kept instead, so a delayed stream ages by its capture time. The thread beats its DriverStatus heartbeat at least every kBeatPeriodNs.
+// may be another machine whose monotonic clock means nothing here, but only while the peer's
+// own stamp advances (RemoteStamper: a peer re-sending old data is seen frozen, then stale);
+// the peer's stamp is kept for diagnostics, and a stamp <= 0 is rejected. With
+// InputLimits::peer_clock_shared (same host or PTP) the peer's capture stamps are kept instead,
+// so a delayed stream ages by its capture time. The thread beats its DriverStatus heartbeat at
+// least every kBeatPeriodNs.
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -72,6 +75,8 @@ class Receiver {
  private:
   void run() noexcept;
   void handle(const void* sample, std::int64_t rx_ns) noexcept;
+  [[nodiscard]] RxError admit(std::uint64_t seq, std::int64_t remote_stamp_ns) noexcept;
+  [[nodiscard]] std::int64_t local_stamp(std::int64_t remote_stamp_ns, std::int64_t rx_ns) noexcept;
   void reject(RxError e) noexcept;
 
   RxStream stream_;
@@ -86,6 +91,7 @@ class Receiver {
   std::unique_ptr<unsigned char[]> samples_;  // kTakeBatch wire samples, allocated at start-up
   std::size_t sample_size_{0};
   SequenceGuard seq_;
+  RemoteStamper stamper_;
   ReceiverCounters counters_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
