@@ -147,7 +147,7 @@ link:
 
 robot_interface:
   adapter: sim                   # sim | log
-  period_ms: 2.0                 # 500 Hz robot state
+  period_ms: 1.0                 # 1 kHz robot cycle and state (set to the real robot's cycle)
   resume_holdoff_ms: 200
   max_tcp_speed_mps: 1.0
   state_period_ms: 0             # periodic JSON state lines; 0 = off

@@ -350,10 +350,14 @@ JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg)
     for (const RobotSample& rs : tl.robot) {
       if (rs.t_ns < tl.t0_ns || rs.t_ns > tl.end_ns || rs.protective_stop) continue;
       const auto m = mode_of(tl.ticks, rs.override_seq);
-      const bool counts = m && (s.expect.reaction_modes.empty()
-                                    ? hazard_mode(*m)
-                                    : std::find(s.expect.reaction_modes.begin(), s.expect.reaction_modes.end(), *m) !=
-                                          s.expect.reaction_modes.end());
+      // The controller's protective stop acts on any hazard (the most conservative response:
+      // the robot does not move), e.g. a loop-overrun stop that happens to coincide with the
+      // onset; whether the expected strategy ran is judged by the mode checks, not here.
+      const bool in_modes = m && (s.expect.reaction_modes.empty()
+                                      ? hazard_mode(*m)
+                                      : std::find(s.expect.reaction_modes.begin(), s.expect.reaction_modes.end(), *m) !=
+                                            s.expect.reaction_modes.end());
+      const bool counts = in_modes || (m && *m == core::SafetyMode::kProtectiveStop);
       if (counts) {
         r.reaction_ms = ms(rs.t_ns - *onset_ns);
         r.reaction_mode = mode_name(*m);

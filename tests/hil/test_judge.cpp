@@ -155,6 +155,30 @@ TEST(HilJudge, ReactionIsOnsetToFirstAppliedHazardOverride) {
   EXPECT_FALSE(late.pass);
 }
 
+// A protective stop commanded by the controller after the onset (here: a loop-overrun stop that
+// coincides with it) stops the robot: it counts as the reaction, whatever reaction.modes says.
+TEST(HilJudge, ControllersProtectiveStopCountsAsTheReaction) {
+  const Scenario s = scenario("obstacles:\n  - {name: o, shape: sphere, radius_m: 0.1, path: [0, 0.5, 1.5]}\n"
+                              "expect: {e2e_latency_p99: off, reaction: {modes: [head_retreat]}}\n");
+  Timeline tl = straight_run(0.25, 3.0);
+  for (hil::TickSample& t : tl.ticks) {
+    if (t.now_ns >= kT0 + 2420 * kMs) t.mode = core::SafetyMode::kProtectiveStop;
+    if (t.now_ns >= kT0 + 2600 * kMs) t.mode = core::SafetyMode::kHeadRetreat;
+  }
+  const JudgeResult r = hil::judge(s, tl, hil::JudgeConfig{});
+  ASSERT_TRUE(r.reaction_ms.has_value());
+  EXPECT_NEAR(*r.reaction_ms, 22.0, 2.1);
+  EXPECT_EQ(r.reaction_mode, "protective_stop");
+  // A mode outside reaction.modes that is not a stop does not count: the head retreat at 2.6 s.
+  for (hil::TickSample& t : tl.ticks) {
+    if (t.mode == core::SafetyMode::kProtectiveStop) t.mode = core::SafetyMode::kAvoidObstacle;
+  }
+  const JudgeResult later = hil::judge(s, tl, hil::JudgeConfig{});
+  ASSERT_TRUE(later.reaction_ms.has_value());
+  EXPECT_GT(*later.reaction_ms, 190.0);
+  EXPECT_EQ(later.reaction_mode, "head_retreat");
+}
+
 TEST(HilJudge, MissingReactionFailsWhenAHazardIsExpected) {
   const Scenario s = scenario("obstacles:\n  - {name: o, shape: sphere, radius_m: 0.1, path: [0, 0.5, 1.5]}\n"
                               "expect: {e2e_latency_p99: off}\n");

@@ -11,7 +11,7 @@ namespace cellguard::link {
 enum class Topic : std::uint8_t {
   kSafetyState = 0,       ///< controller -> monitors, 1 kHz
   kVelocityOverride,      ///< controller -> robot interface, 1 kHz
-  kRobotState,            ///< robot interface -> controller, 500 Hz
+  kRobotState,            ///< robot interface -> controller, every robot period
   kObstacles,             ///< camera node (local or remote) -> controller / monitors
   kSkeletons,             ///< Kinect node (local or remote) -> controller / monitors
   kExternalSkeletons,     ///< third-party body tracker -> controller
