@@ -144,22 +144,47 @@ struct Sink final : driver_common::RecordSink<core::RobotState> {
   }
 };
 
-// Bad robot states are rejected and counted by reason; good ones reach the ring restamped.
-TEST(LinkLoopback, ReceiverRejectsAndCountsBadRobotStates) {
-  Participant ctl(loopback_params("rx"));
-  Participant robot(loopback_params("rx"));
+// The controller's robot-state receiver (running, into sink) and a robot-side writer, on a
+// loopback partition of their own.
+struct RobotStateLink {
+  Participant ctl;
+  Participant robot;
   Sink sink;
   driver_common::DriverStatus status;
-  Receiver rx(ctl, RxStream::kRobotState, InputLimits{10.0, 10.0}, &status);
-  rx.set_sink(&sink);
-  rx.start();
+  Receiver rx;
   wire::RobotState proto{};
-  RegisteredWriter w(robot, Topic::kRobotState, &proto);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (w.matched_readers() == 0 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  RegisteredWriter w;
+  RobotStateLink(const char* tag, const InputLimits& limits)
+      : ctl(loopback_params(tag)),
+        robot(loopback_params(tag)),
+        rx(ctl, RxStream::kRobotState, limits, &status),
+        w(robot, Topic::kRobotState, &proto) {
+    rx.set_sink(&sink);
+    rx.start();
   }
-  ASSERT_GT(w.matched_readers(), 0U);
+  /// True once the writer sees the receiver (up to 10 s).
+  bool matched() {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (w.matched_readers() == 0 && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return w.matched_readers() > 0;
+  }
+  /// Waits (up to 5 s) until the receiver has accepted or rejected n samples, then stops it.
+  void stop_after(std::uint64_t n) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (rx.counters().accepted.load() + rx.counters().rejected_total() < n && std::chrono::steady_clock::now() < end) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    rx.stop();
+  }
+};
+
+// Bad robot states are rejected and counted by reason; good ones reach the ring restamped.
+TEST(LinkLoopback, ReceiverRejectsAndCountsBadRobotStates) {
+  RobotStateLink link("rx", InputLimits{10.0, 10.0});
+  ASSERT_TRUE(link.matched());
+  RegisteredWriter& w = link.w;
   auto good = [](std::uint64_t seq) {
     core::RobotState r;
     r.stamp_ns = 5;  // the robot's clock: meaningless here
@@ -185,25 +210,21 @@ TEST(LinkLoopback, ReceiverRejectsAndCountsBadRobotStates) {
   ASSERT_GE(w.write(&s), 0);
   s = good(2);  // continues from the new baseline
   ASSERT_GE(w.write(&s), 0);
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (rx.counters().accepted.load() + rx.counters().rejected_total() < 6 && std::chrono::steady_clock::now() < end) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  rx.stop();
-  const ReceiverCounters& c = rx.counters();
+  link.stop_after(6);
+  const ReceiverCounters& c = link.rx.counters();
   EXPECT_EQ(c.accepted.load(), 2U);
   EXPECT_EQ(c.rejected[static_cast<std::size_t>(RxError::kNonFinite)].load(), 1U);
   EXPECT_EQ(c.rejected[static_cast<std::size_t>(RxError::kOutOfRange)].load(), 1U);
   EXPECT_EQ(c.rejected[static_cast<std::size_t>(RxError::kCapacity)].load(), 1U);
   EXPECT_EQ(c.rejected[static_cast<std::size_t>(RxError::kSequence)].load(), 1U);
   EXPECT_EQ(c.last_remote_stamp_ns.load(), 5);
-  const std::lock_guard<std::mutex> lock(sink.mu);
-  ASSERT_EQ(sink.got.size(), 2U);
-  for (const auto& r : sink.got) {
+  const std::lock_guard<std::mutex> lock(link.sink.mu);
+  ASSERT_EQ(link.sink.got.size(), 2U);
+  for (const auto& r : link.sink.got) {
     EXPECT_GE(r.stamp_ns, t0) << "must carry the local receive time";
     EXPECT_LE(r.stamp_ns, mono_ns());
   }
-  EXPECT_EQ(status.errors(), 4U);
+  EXPECT_EQ(link.status.errors(), 4U);
 }
 
 // A robot interface that keeps publishing its last cached state (new sequence numbers, the same
@@ -211,20 +232,9 @@ TEST(LinkLoopback, ReceiverRejectsAndCountsBadRobotStates) {
 // stamp, so the loop's watchdog sees the stream frozen and then stale (SR-01). A peer stamp
 // of zero is rejected as out of range.
 TEST(LinkLoopback, ReceiverDoesNotRefreshAPeerThatRepeatsOldData_SR01) {
-  Participant ctl(loopback_params("rxrep"));
-  Participant robot(loopback_params("rxrep"));
-  Sink sink;
-  driver_common::DriverStatus status;
-  Receiver rx(ctl, RxStream::kRobotState, InputLimits{10.0, 10.0}, &status);
-  rx.set_sink(&sink);
-  rx.start();
-  wire::RobotState proto{};
-  RegisteredWriter w(robot, Topic::kRobotState, &proto);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (w.matched_readers() == 0 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  ASSERT_GT(w.matched_readers(), 0U);
+  RobotStateLink link("rxrep", InputLimits{10.0, 10.0});
+  ASSERT_TRUE(link.matched());
+  RegisteredWriter& w = link.w;
   auto state = [](std::uint64_t seq, std::int64_t stamp) {
     core::RobotState r;
     r.stamp_ns = stamp;
@@ -246,40 +256,25 @@ TEST(LinkLoopback, ReceiverDoesNotRefreshAPeerThatRepeatsOldData_SR01) {
   std::this_thread::sleep_for(std::chrono::milliseconds(3));
   s = state(6, 2'000'000);  // the peer's clock moves again: new data
   ASSERT_GE(w.write(&s), 0);
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (rx.counters().accepted.load() + rx.counters().rejected_total() < 6 && std::chrono::steady_clock::now() < end) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  rx.stop();
-  EXPECT_EQ(rx.counters().accepted.load(), 5U);
-  EXPECT_EQ(rx.counters().rejected[static_cast<std::size_t>(RxError::kOutOfRange)].load(), 1U);
-  const std::lock_guard<std::mutex> lock(sink.mu);
-  ASSERT_EQ(sink.got.size(), 5U);
+  link.stop_after(6);
+  EXPECT_EQ(link.rx.counters().accepted.load(), 5U);
+  EXPECT_EQ(link.rx.counters().rejected[static_cast<std::size_t>(RxError::kOutOfRange)].load(), 1U);
+  const std::lock_guard<std::mutex> lock(link.sink.mu);
+  const std::vector<core::RobotState>& got = link.sink.got;
+  ASSERT_EQ(got.size(), 5U);
   for (std::size_t i = 1; i < 4; ++i) {
-    EXPECT_EQ(sink.got[i].stamp_ns, sink.got[0].stamp_ns) << "copy " << i << " must not look fresh";
+    EXPECT_EQ(got[i].stamp_ns, got[0].stamp_ns) << "copy " << i << " must not look fresh";
   }
-  EXPECT_GT(sink.got[4].stamp_ns, sink.got[0].stamp_ns) << "new data gets its receive time";
+  EXPECT_GT(got[4].stamp_ns, got[0].stamp_ns) << "new data gets its receive time";
 }
 
 // link.shared_clock: peers on this host's clock keep their capture stamps, so a stream that
 // arrives late but steadily ages by its capture time (SR-01) instead of looking fresh.
 TEST(LinkLoopback, SharedClockKeepsThePeersCaptureStamps_SR01) {
-  Participant ctl(loopback_params("rxclk"));
-  Participant robot(loopback_params("rxclk"));
-  Sink sink;
-  driver_common::DriverStatus status;
   InputLimits limits{10.0, 10.0};
   limits.peer_clock_shared = true;
-  Receiver rx(ctl, RxStream::kRobotState, limits, &status);
-  rx.set_sink(&sink);
-  rx.start();
-  wire::RobotState proto{};
-  RegisteredWriter w(robot, Topic::kRobotState, &proto);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (w.matched_readers() == 0 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  ASSERT_GT(w.matched_readers(), 0U);
+  RobotStateLink link("rxclk", limits);
+  ASSERT_TRUE(link.matched());
   const std::int64_t captured = mono_ns() - 150'000'000;  // captured 150 ms ago (a delayed stream)
   core::RobotState r;
   r.stamp_ns = captured;
@@ -287,15 +282,12 @@ TEST(LinkLoopback, SharedClockKeepsThePeersCaptureStamps_SR01) {
   r.tcp_pos_m = {0.5, 0.0, 0.4};
   wire::RobotState x{};
   to_wire(r, x);
-  ASSERT_GE(w.write(&x), 0);
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (rx.counters().accepted.load() < 1 && std::chrono::steady_clock::now() < end) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  rx.stop();
-  const std::lock_guard<std::mutex> lock(sink.mu);
-  ASSERT_EQ(sink.got.size(), 1U);
-  EXPECT_EQ(sink.got[0].stamp_ns, captured);
+  ASSERT_GE(link.w.write(&x), 0);
+  link.stop_after(1);
+  EXPECT_EQ(link.rx.counters().accepted.load(), 1U);
+  const std::lock_guard<std::mutex> lock(link.sink.mu);
+  ASSERT_EQ(link.sink.got.size(), 1U);
+  EXPECT_EQ(link.sink.got[0].stamp_ns, captured);
 }
 
 // ROS 2 naming end to end: a reader and writer under the ROS 2 convention match and exchange.
