@@ -31,14 +31,14 @@ if(CELLGUARD_CORE_ONLY)
 endif()
 
 find_package(Threads REQUIRED)
-# Each layer is added only once it exists, so the tree stays configurable while it grows.
 # Dependencies point one way: core <- rt <- drivers <- config <- apps <- hil (packaging: install rules).
-foreach(module rt drivers config apps hil packaging)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
-endforeach()
+add_subdirectory(rt)
+add_subdirectory(drivers)
+add_subdirectory(config)
+add_subdirectory(apps)
+add_subdirectory(hil)
+add_subdirectory(packaging)
 
-if(CELLGUARD_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
+if(CELLGUARD_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -16,14 +16,13 @@ cellguard_target_defaults(cellguard_service)
 # subcommand touches no shared file.
 file(GLOB _cmd_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cellguard/cmd_*.cpp)
 add_executable(cellguard cellguard/main.cpp cellguard/command.cpp cellguard/service_monitor.cpp
-  cellguard/audit_report.cpp ${_cmd_sources})
+  cellguard/audit_report.cpp cellguard/sensor_setup.cpp cellguard/link_check.cpp ${_cmd_sources})
 target_include_directories(cellguard PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cellguard PRIVATE cellguard::core cellguard::service CLI11::CLI11 Threads::Threads)
-foreach(lib rt driver_common sim camera kinect config link robot)
-  if(TARGET cellguard::${lib})
-    target_link_libraries(cellguard PRIVATE cellguard::${lib})
-  endif()
-endforeach()
+# The simulator's sources (camera.source: synthetic, kinect.source.kind: synthetic) come from the
+# *_sim libraries; the driver libraries do not link the simulator.
+target_link_libraries(cellguard PRIVATE cellguard::core cellguard::service cellguard::rt cellguard::driver_common
+  cellguard::sim cellguard::camera cellguard::camera_sim cellguard::kinect cellguard::kinect_sim cellguard::config
+  cellguard::link cellguard::robot CLI11::CLI11 Threads::Threads)
 cellguard_target_defaults(cellguard)
 # `cellguard audit` (issue 14): budgets.yaml through yaml-cpp; the requirements from SPEC.md,
 # found beside the checkout as the tests find ../shared/data (--spec overrides, absence is an error).
@@ -46,9 +45,7 @@ endif()
 set_source_files_properties(cellguard/cmd_audit.cpp PROPERTIES COMPILE_DEFINITIONS "CELLGUARD_DEFAULT_SPEC=\"${CELLGUARD_SPEC}\"")
 
 # cellguard-robot: the robot interface process (drivers/robot), configured from the cell YAML.
-if(TARGET cellguard::robot AND TARGET cellguard::config)
-  add_executable(cellguard-robot cellguard-robot/main.cpp)
-  target_link_libraries(cellguard-robot PRIVATE cellguard::robot cellguard::config cellguard::service CLI11::CLI11
-    Threads::Threads)
-  cellguard_target_defaults(cellguard-robot)
-endif()
+add_executable(cellguard-robot cellguard-robot/main.cpp)
+target_link_libraries(cellguard-robot PRIVATE cellguard::robot cellguard::config cellguard::service CLI11::CLI11
+  Threads::Threads)
+cellguard_target_defaults(cellguard-robot)

@@ -18,12 +18,18 @@ add_custom_command(OUTPUT ${_embedded_cpp}
   COMMENT "Embedding the default cell configuration"
   VERBATIM)
 
-add_library(cellguard_config STATIC src/loader.cpp src/yaml_reader.cpp ${_embedded_cpp})
+add_library(cellguard_config STATIC src/filestorage_reader.cpp src/loader.cpp src/reference.cpp src/security_section.cpp src/yaml_reader.cpp
+  ${_embedded_cpp})
+# The folder the embedded default cell stands for: its link.security paths (the PKI, never
+# embedded) resolve there. The source tree's config/ for a build; /etc/cellguard in a package.
+set(CELLGUARD_DEFAULT_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE PATH
+  "where the embedded default cell's link.security files (security/...) are looked for")
+target_compile_definitions(cellguard_config PRIVATE CELLGUARD_DEFAULT_CONFIG_DIR="${CELLGUARD_DEFAULT_CONFIG_DIR}")
 add_library(cellguard::config ALIAS cellguard_config)
 target_include_directories(cellguard_config PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(cellguard_config PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(cellguard_config SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cellguard_config PUBLIC cellguard::core cellguard::rt cellguard::camera cellguard::kinect
-  cellguard::link cellguard::robot PRIVATE yaml-cpp opencv_core)
+  cellguard::link cellguard::robot yaml-cpp PRIVATE opencv_core)
 cellguard_target_defaults(cellguard_config)
 cellguard_header_checks(cellguard_config ${CMAKE_CURRENT_SOURCE_DIR}/include)

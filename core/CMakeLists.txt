@@ -1,12 +1,22 @@
 # cellguard::core — the pure, firmware-like library (SPEC §1): Eigen and heap-free std only.
 add_library(cellguard_core STATIC
+  src/arbitrate.cpp
   src/camera_model.cpp
   src/geometry.cpp
   src/kalman.cpp
+  src/param_table.cpp
   src/params.cpp
+  src/planner.cpp
+  src/propose_arm.cpp
+  src/propose_head.cpp
+  src/propose_hold.cpp
+  src/propose_non_human.cpp
+  src/ssm.cpp
+  src/ssm_monitor.cpp
   src/strategy.cpp
   src/supervisor.cpp
-  src/tracker.cpp)
+  src/tracker.cpp
+  src/views.cpp)
 add_library(cellguard::core ALIAS cellguard_core)
 target_include_directories(cellguard_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -6,7 +6,5 @@
 #   dds    -> cellguard::link     (Cyclone DDS types, publisher, receivers, SPEC §9)
 #   robot  -> cellguard::robot    (robot interface library, adapters, cellguard-robot)
 foreach(sub common sim camera kinect dds robot)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
+  add_subdirectory(${sub})
 endforeach()

@@ -35,6 +35,9 @@ install(FILES systemd/cellguard.service DESTINATION /lib/systemd/system COMPONEN
 install(PROGRAMS systemd/cellguard-generator DESTINATION /lib/systemd/system-generators COMPONENT controller)
 install(PROGRAMS ${CMAKE_SOURCE_DIR}/rt/tools/evidence_report.py DESTINATION share/cellguard/tools
         COMPONENT controller)
+# The cell's DDS Security credentials are site data (packaging/README.md): the script that makes
+# them ships, the credentials do not. Run it on a trusted machine (it needs openssl).
+install(PROGRAMS ${CMAKE_SOURCE_DIR}/toolchain/make-pki.sh DESTINATION share/cellguard/tools COMPONENT controller)
 install(FILES ${CMAKE_SOURCE_DIR}/config/cell.yaml DESTINATION ${_doc}/cellguard/examples COMPONENT controller)
 install(FILES ${CMAKE_SOURCE_DIR}/config/calibration/camera.yaml ${CMAKE_SOURCE_DIR}/config/calibration/kinect.yaml
         DESTINATION ${_doc}/cellguard/examples/calibration COMPONENT controller)
@@ -88,6 +91,7 @@ set(_ver "${PROJECT_VERSION}-1")
 set(CPACK_DEBIAN_CONTROLLER_PACKAGE_NAME cellguard)
 set(CPACK_DEBIAN_CONTROLLER_PACKAGE_DEPENDS "adduser, init-system-helpers (>= 1.54)")
 set(CPACK_DEBIAN_CONTROLLER_PACKAGE_RECOMMENDS "rt-tests, python3, python3-matplotlib")
+set(CPACK_DEBIAN_CONTROLLER_PACKAGE_SUGGESTS "openssl")
 string(CONCAT CPACK_DEBIAN_CONTROLLER_DESCRIPTION
     "robot-cell safety controller (camera + Kinect, SSM, hard real-time loop)\n"
     "cellguard keeps people and things in a robot cell from being hit by the\n"

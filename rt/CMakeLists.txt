@@ -10,6 +10,12 @@
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 
+# The one clock helper (clock.hpp: monotonic_now_ns, sleep_until_ns), header-only, for code that
+# does not link rt (drivers, the Kinect helper process).
+add_library(cellguard_rt_clock INTERFACE)
+add_library(cellguard::rt_clock ALIAS cellguard_rt_clock)
+target_include_directories(cellguard_rt_clock INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+
 add_library(cellguard_rt_loop STATIC
   src/alloc_guard.cpp
   src/clock.cpp
@@ -38,6 +44,7 @@ add_library(cellguard_rt STATIC
   src/evidence.cpp
   src/host_audit.cpp
   src/loop_logger.cpp
+  src/record_reader.cpp
   src/record_writer.cpp
   src/replay.cpp
   src/runtime.cpp

@@ -30,7 +30,8 @@ endif()
 
 # cellguard_add_test(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
 #   One GoogleTest executable, registered with CTest as a single test (so labels and timeouts
-#   apply to the whole binary). Label "concurrent" marks tests the TSan preset runs.
+#   apply to the whole binary). Label "concurrent" marks tests the TSan preset runs; "cpu" is
+#   added to unit and data tests that are not concurrent (see below).
 function(cellguard_add_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -48,15 +49,24 @@ function(cellguard_add_test name)
   if("concurrent" IN_LIST ARG_LABELS)
     add_dependencies(cellguard_concurrent_tests ${name})
   endif()
+  # "cpu": pure computation (unit tests, sensor-data quality tests) with no threads, timing,
+  # processes or network: toolchain/test.sh runs these two at a time (ctest -L cpu -j 2), every
+  # other test alone. A test with threads, clocks or processes never gets this label.
+  if(("unit" IN_LIST ARG_LABELS OR "data" IN_LIST ARG_LABELS) AND NOT "concurrent" IN_LIST ARG_LABELS)
+    list(APPEND ARG_LABELS cpu)
+  endif()
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
     ENVIRONMENT "CELLGUARD_SOURCE_DIR=${CMAKE_SOURCE_DIR};CELLGUARD_SHARED_DATA=${CELLGUARD_SHARED_DATA}")
 endfunction()
 
-foreach(tier core rt drivers config link hil audit deploy)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tier}/CMakeLists.txt)
-    add_subdirectory(${tier})
-  endif()
+# The shipped cell (config/cell.yaml) runs secured with its PKI beside it (config/security,
+# gitignored, never committed): made here when missing, for the tests that run the shipped cell.
+add_test(NAME config_pki COMMAND ${CMAKE_SOURCE_DIR}/toolchain/make-pki.sh ${CMAKE_SOURCE_DIR}/config/security)
+set_tests_properties(config_pki PROPERTIES FIXTURES_SETUP config_pki LABELS "security;SR-13" TIMEOUT 120)
+
+foreach(tier core rt drivers config link hil net fuzz audit deploy)
+  add_subdirectory(${tier})
 endforeach()
-if(CELLGUARD_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+if(CELLGUARD_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # The README's first command: sets up a fresh Debian 12 machine, builds cellguard (Release) and
 # runs the main job on the embedded default: the HIL rig with the simulated robot and sensors,
-# every shipped scenario, over real DDS on loopback, with config/cell.yaml. Prints the summary
+# every shipped scenario, over real DDS on loopback (DDS Security on: the cell's PKI in config/security,
+# made when missing), with config/cell.yaml. Prints the summary
 # table; exits non-zero if any scenario's verdict fails. Results in out/hil/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${CELLGUARD_JOBS:-$(nproc)}
 ./toolchain/setup.sh
+# The shipped cell runs secured: its PKI beside config/cell.yaml, made when missing (SR-13).
+./toolchain/make-pki.sh config/security
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$jobs"
 out=${CELLGUARD_OUT:-out/hil}

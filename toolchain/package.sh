@@ -36,7 +36,7 @@ declare -A expect=(
   [cellguard]="./usr/bin/cellguard ./usr/bin/cellguard-kinect-host ./etc/cellguard/cell.yaml
     ./etc/cellguard/calibration/camera.yaml ./etc/cellguard/calibration/kinect.yaml
     ./lib/systemd/system/cellguard.service ./lib/systemd/system-generators/cellguard-generator
-    ./usr/share/cellguard/tools/evidence_report.py ./usr/share/doc/cellguard/copyright
+    ./usr/share/cellguard/tools/evidence_report.py ./usr/share/cellguard/tools/make-pki.sh ./usr/share/doc/cellguard/copyright
     ./usr/share/doc/cellguard/changelog.Debian.gz ./usr/share/doc/cellguard/README.md"
   [cellguard-robot]="./usr/bin/cellguard-robot ./lib/systemd/system/cellguard-robot.service
     ./usr/share/doc/cellguard-robot/copyright ./usr/share/doc/cellguard-robot/changelog.Debian.gz"

@@ -16,6 +16,9 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libboost-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
+  # network tests (tests/net): namespaces, bridge and veth (iproute2), loss and partitions
+  # (nftables), the userspace impairment stage (iptables NFQUEUE, libnetfilter-queue), unshare
+  iproute2 nftables iptables libnetfilter-queue-dev util-linux
   # evidence, plots, analysis
   python3 python3-matplotlib python3-numpy valgrind procps psmisc
   # deployment (issue 14): sd_notify/journald, Debian packages and their checks, the nspawn

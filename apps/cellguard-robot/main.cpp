@@ -11,7 +11,9 @@
 #include <string>
 
 #include "cellguard/config/config.hpp"
+#include "cellguard/link/security.hpp"
 #include "cellguard/robot/robot_interface.hpp"
+#include "cellguard/rt/clock.hpp"
 #include "cellguard/service/systemd.hpp"
 
 namespace {
@@ -19,12 +21,6 @@ namespace {
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;
 constexpr int kExitInvalid = 2;
-
-std::int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 }  // namespace
 
@@ -47,13 +43,19 @@ int main(int argc, char** argv) {
     return rc == 0 ? kExitOk : kExitInvalid;
   }
 
+  // The robot interface runs as the cell's "robot" identity (credentials checked with the file).
+  cellguard::config::LoadOptions lopt;
+  lopt.credential_roles = {"robot"};
   cellguard::config::LoadResult loaded =
-      config_path.empty() ? cellguard::config::load_default() : cellguard::config::load_file(config_path);
+      config_path.empty() ? cellguard::config::load_default(lopt) : cellguard::config::load_file(config_path, lopt);
   if (!loaded.ok()) {
     for (const auto& e : loaded.errors) std::fprintf(stderr, "%s\n", e.format().c_str());
+    std::fprintf(stderr, "cellguard-robot: configuration rejected, nothing started\n");
     return kExitInvalid;
   }
   cellguard::config::CellConfig cfg = std::move(*loaded.config);
+  cfg.link.security.role = "robot";
+  std::fprintf(stderr, "cellguard-robot: %s\n", cellguard::link::security_summary(cfg.link.security).c_str());
   if (!adapter.empty() && !cellguard::robot::parse_adapter_kind(adapter, cfg.robot.adapter)) {
     std::fprintf(stderr, "cellguard-robot: --adapter must be sim or log\n");
     return kExitInvalid;
@@ -82,34 +84,37 @@ int main(int argc, char** argv) {
     std::uint64_t pinged_steps = 0;
     std::int64_t last_ping_ns = 0;
     bool ready = false;
-    const std::int64_t end_ns = duration_s > 0.0 ? now_ns() + static_cast<std::int64_t>(duration_s * 1e9) : 0;
+    const std::int64_t end_ns = duration_s > 0.0 ? cellguard::rt::monotonic_now_ns() + static_cast<std::int64_t>(duration_s * 1e9) : 0;
     int sig = 0;
     while (true) {
       const timespec wait{0, 5'000'000};
       sig = sigtimedwait(&sigs, nullptr, &wait);
-      ri.drain_events(now_ns());
+      ri.drain_events(cellguard::rt::monotonic_now_ns());
       const std::uint64_t steps = ri.counters().steps.load(std::memory_order_relaxed);
       if (!ready && steps > 0) {
         cellguard::service::notify_ready("robot cycle running, adapter " +
                                          std::string(cfg.robot.adapter == cellguard::robot::AdapterKind::kSim ? "sim" : "log"));
         ready = true;
       }
-      if (wd_ns > 0 && steps > pinged_steps && now_ns() - last_ping_ns >= wd_ns / 2) {
+      if (wd_ns > 0 && steps > pinged_steps && cellguard::rt::monotonic_now_ns() - last_ping_ns >= wd_ns / 2) {
         cellguard::service::notify_watchdog();
         pinged_steps = steps;
-        last_ping_ns = now_ns();
+        last_ping_ns = cellguard::rt::monotonic_now_ns();
       }
       if (sig == SIGINT || sig == SIGTERM) break;
-      if (end_ns != 0 && now_ns() >= end_ns) break;
+      if (end_ns != 0 && cellguard::rt::monotonic_now_ns() >= end_ns) break;
     }
     cellguard::service::notify_stopping("stopping");
     ri.stop();
     const auto c = ri.monitor().counters();
     std::printf("{\"event\": \"exit\", \"t_ns\": %lld, \"signal\": %d, \"accepted\": %llu, \"rejected\": %llu, "
-                "\"protective_stops\": %llu, \"resumes\": %llu}\n",
-                static_cast<long long>(now_ns()), sig > 0 ? sig : 0, static_cast<unsigned long long>(c.accepted),
+                "\"protective_stops\": %llu, \"resumes\": %llu, \"foreign_samples\": %llu, \"writer_conflicts\": %llu}\n",
+                static_cast<long long>(cellguard::rt::monotonic_now_ns()), sig > 0 ? sig : 0,
+                static_cast<unsigned long long>(c.accepted),
                 static_cast<unsigned long long>(c.rejected), static_cast<unsigned long long>(c.protective_stops),
-                static_cast<unsigned long long>(c.resumes));
+                static_cast<unsigned long long>(c.resumes),
+                static_cast<unsigned long long>(ri.counters().foreign_samples.load()),
+                static_cast<unsigned long long>(ri.counters().writer_conflicts.load()));
     std::fflush(stdout);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cellguard-robot: error: %s\n", e.what());

@@ -62,7 +62,7 @@ struct Audit {
   std::string generated_utc;
   std::string spec_path;
   std::vector<Requirement> requirements;
-  std::vector<std::string> builds;  ///< JUnit names, in the order given
+  std::vector<std::string> builds;  ///< JUnit names, in the order first given (each once)
   std::vector<TestCase> tests;
   std::string hil_dir;
   std::vector<ScenarioRun> scenarios;

@@ -15,7 +15,6 @@
 // or never ran, a label names no SPEC requirement, a budget is exceeded or unmeasured, or a
 // test failed. Exit 2 when an input is missing or unreadable. `--only budgets` checks the
 // budgets alone (the CTest test instruction_budgets). Writes DIR/audit.{html,md,json}.
-#include <dds/version.h>
 #include <fmt/core.h>
 #include <spdlog/version.h>
 #include <yaml-cpp/yaml.h>
@@ -28,6 +27,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -41,6 +41,8 @@
 #include "cellguard/audit.hpp"
 #include "cellguard/command.hpp"
 #include "cellguard/config/config.hpp"
+#include "cellguard/config/yaml_reader.hpp"
+#include "cellguard/link/participant.hpp"
 
 #ifndef CELLGUARD_DEFAULT_SPEC
 #define CELLGUARD_DEFAULT_SPEC ""
@@ -159,7 +161,9 @@ void read_junit(const std::string& spec, Audit& a) {
   const std::string path = spec.substr(eq + 1);
   const std::string xml = slurp(path, "--junit");
   if (xml.find("<testsuite") == std::string::npos) throw InputError("--junit: " + path + ": not a JUnit file");
-  a.builds.push_back(build);
+  // One build's results may come in several files (toolchain/test.sh runs the "cpu" tests in a
+  // pass of their own): the build is listed once, its tests' runs from every file.
+  if (std::find(a.builds.begin(), a.builds.end(), build) == a.builds.end()) a.builds.push_back(build);
   std::size_t pos = 0;
   std::size_t n = 0;
   while ((pos = xml.find("<testcase ", pos)) != std::string::npos) {
@@ -276,14 +280,50 @@ void read_hil(const std::string& dir, Audit& a) {
 
 // ---- budgets ---------------------------------------------------------------------------------
 
-void read_budgets(const std::string& budgets, const std::string& instructions, Audit& a) {
+// toolchain/budgets.yaml through config's strict YAML reader: every key known, each error as
+// file:line:column: key: reason.
+std::vector<audit::Budget> parse_budgets(const std::string& budgets) {
   YAML::Node y;
   try {
     y = YAML::LoadFile(budgets);
+  } catch (const YAML::ParserException& e) {
+    throw InputError("--budgets: " + budgets + ":" + std::to_string(e.mark.line + 1) + ":" +
+                     std::to_string(e.mark.column + 1) + ": " + e.msg);
   } catch (const YAML::Exception& e) {
     throw InputError("--budgets: " + budgets + ": " + e.what());
   }
-  if (!y.IsMap() || !y["stages"] || !y["stages"].IsMap()) throw InputError("--budgets: " + budgets + ": no stages: map");
+  namespace yaml = config::yaml;
+  yaml::Context ctx;
+  ctx.file = budgets;
+  std::vector<audit::Budget> out;
+  {
+    yaml::Section root(ctx, y, "", {1, 1});
+    if (!root.present("stages") || !root.child("stages").IsMap()) {
+      root.error("stages", "must be a mapping: stage: {budget, measured, headroom}");
+    } else {
+      for (const auto& kv : root.child("stages")) {
+        audit::Budget b;
+        b.stage = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+        yaml::Section n(ctx, kv.second, "stages." + b.stage, yaml::position(kv.second));
+        if (!n.present("budget")) n.error("budget", "missing: instructions allowed per unit of work");
+        n.integer("budget", b.budget, 0, std::numeric_limits<std::int64_t>::max());
+        std::int64_t measured = 0;  // documentation: the count when the budget was set
+        n.integer("measured", measured, 0, std::numeric_limits<std::int64_t>::max());
+        n.text("headroom", b.why);
+        out.push_back(b);
+      }
+    }
+  }
+  if (!ctx.errors.empty()) {
+    std::string msg = "--budgets:";
+    for (const auto& e : ctx.errors) msg += "\n  " + e.format();
+    throw InputError(msg);
+  }
+  return out;
+}
+
+void read_budgets(const std::string& budgets, const std::string& instructions, Audit& a) {
+  std::vector<audit::Budget> parsed = parse_budgets(budgets);
   a.budgets_path = fs::absolute(budgets).lexically_normal().string();
   json m = json::object();
   if (!instructions.empty()) {
@@ -293,23 +333,16 @@ void read_budgets(const std::string& budgets, const std::string& instructions, A
       throw InputError("--instructions: " + instructions + ": not JSON: " + e.what());
     }
   }
-  for (const auto& kv : y["stages"]) {
-    audit::Budget b;
-    b.stage = kv.first.as<std::string>();
-    const YAML::Node n = kv.second;
-    try {
-      b.budget = n["budget"].as<std::int64_t>();
-      b.why = n["headroom"] ? n["headroom"].as<std::string>() : "";
-    } catch (const YAML::Exception& e) {
-      throw InputError("--budgets: " + budgets + ": stages." + b.stage + ".budget: " + e.what());
-    }
+  for (audit::Budget& b : parsed) {
     if (m.contains(b.stage)) {
       b.measured = num_or<std::int64_t>(m[b.stage], "instructions", -1);
       b.unit = m[b.stage].value("unit", "");
     }
     a.budgets.push_back(b);
   }
-  for (const auto& [stage, v] : m.items()) {
+  for (const auto& item : m.items()) {
+    const std::string& stage = item.key();
+    const json& v = item.value();
     if (std::none_of(a.budgets.begin(), a.budgets.end(), [&](const audit::Budget& b) { return b.stage == stage; })) {
       audit::Budget b;
       b.stage = stage;
@@ -347,7 +380,7 @@ void read_libraries(Audit& a) {
                          v3(NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH)});
   a.libraries.push_back({"CLI11", "compile time (header-only)", CLI11_VERSION});
   a.libraries.push_back({"OpenCV headers", "compile time", CV_VERSION});
-  a.libraries.push_back({"Cyclone DDS headers", "compile time", DDS_VERSION});
+  a.libraries.push_back({"Cyclone DDS headers", "compile time", link::cyclone_version()});
   a.libraries.push_back({"spdlog headers", "compile time", v3(SPDLOG_VER_MAJOR, SPDLOG_VER_MINOR, SPDLOG_VER_PATCH)});
   a.libraries.push_back({"fmt headers", "compile time", std::to_string(FMT_VERSION)});
   a.libraries.push_back({"compiler", "compile time", __VERSION__});

@@ -134,7 +134,7 @@ int run_detect_camera(const DetectOptions& opt) {
     return fail(opt.camera + ": " + err, kExitInvalid);
   }
   if (!probe->open()) {
-    return fail(probe->describe() + ": " + probe->error());
+    return fail(probe->describe() + ": " + std::string(probe->error()));
   }
   camera::Frame first;
   camera::GrabStatus g = camera::GrabStatus::kNoFrame;
@@ -143,7 +143,7 @@ int run_detect_camera(const DetectOptions& opt) {
   }
   probe->close();
   if (g != camera::GrabStatus::kFrame || first.image.empty()) {
-    return fail(probe->describe() + ": no readable first frame" + (probe->error().empty() ? "" : ": " + probe->error()));
+    return fail(probe->describe() + ": no readable first frame" + (probe->error()[0] == '\0' ? std::string() : ": " + std::string(probe->error())));
   }
   core::CameraModel model;
   if (!calibration_for(have_calibration ? &configured : nullptr, first.image.cols, first.image.rows, model, err)) {
@@ -181,13 +181,13 @@ int run_detect_camera(const DetectOptions& opt) {
         return kExitOk;
       }
       return fail(src->describe() + ": " + driver_common::to_string(reason) +
-                  (src->error().empty() ? "" : ": " + src->error()));
+                  (src->error()[0] == '\0' ? std::string() : ": " + std::string(src->error())));
     }
     const core::ObstacleFrame& rec = driver.last_record();
     const camera::Frame& frame = driver.last_frame();
     if ((rec.flags & core::kObstacleFrameBad) != 0U) {
       return fail(src->describe() + ": frame " + std::to_string(frame.index) + ": " +
-                  (frame.image.empty() ? (src->error().empty() ? "empty frame" : src->error())
+                  (frame.image.empty() ? (src->error()[0] == '\0' ? std::string("empty frame") : std::string(src->error()))
                                        : "bad frame (size or type differs from the first frame, or a blob "
                                          "could not be mapped to the working plane)"));
     }

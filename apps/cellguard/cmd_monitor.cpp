@@ -6,9 +6,8 @@
 // counts are samples received in that interval; mode / robot fields are the newest sample's
 // (null when none arrived yet). Exit 0 at the end of --duration-s or on SIGINT/SIGTERM, 1 when
 // DDS cannot be set up, 2 on a bad config. Not part of the control path (SR-16's deployment test
-// uses it to watch the installed services from outside their container).
-#include <dds/dds.h>
-
+// uses it to watch the installed services from outside their container). It runs as the cell's
+// `monitor` identity (SR-13: subscribes to everything, publishes nothing; --role another).
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -23,8 +22,10 @@
 #include "cellguard/config/config.hpp"
 #include "cellguard/link/mapping.hpp"
 #include "cellguard/link/participant.hpp"
-#include "cellguard/link/qos.hpp"
+#include "cellguard/link/reader.hpp"
+#include "cellguard/link/security.hpp"
 #include "cellguard/link/wire.hpp"
+#include "cellguard/rt/clock.hpp"
 #include "cellguard/rt/names.hpp"
 
 namespace cellguard::app {
@@ -35,16 +36,13 @@ struct MonitorArgs {
   std::string config;
   double duration_s{0.0};
   int interval_ms{1000};
+  std::string role{"monitor"};
 };
 
-std::int64_t mono_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 int run_monitor(const MonitorArgs& a) {
-  config::LoadResult loaded = a.config.empty() ? config::load_default() : config::load_file(a.config);
+  config::LoadOptions lopt;
+  lopt.credential_roles = {a.role};
+  config::LoadResult loaded = a.config.empty() ? config::load_default(lopt) : config::load_file(a.config, lopt);
   if (!loaded.ok()) {
     for (const auto& e : loaded.errors) std::fprintf(stderr, "%s\n", e.format().c_str());
     return kExitInvalid;
@@ -53,7 +51,9 @@ int run_monitor(const MonitorArgs& a) {
     std::fprintf(stderr, "cellguard monitor: --interval-ms must be 10..60000 and --duration-s >= 0\n");
     return kExitInvalid;
   }
+  loaded.config->link.security.role = a.role;
   const config::CellConfig& cfg = *loaded.config;
+  std::fprintf(stderr, "cellguard monitor: %s\n", link::security_summary(cfg.link.security).c_str());
   sigset_t sigs;
   sigemptyset(&sigs);
   sigaddset(&sigs, SIGINT);
@@ -61,17 +61,17 @@ int run_monitor(const MonitorArgs& a) {
   pthread_sigmask(SIG_BLOCK, &sigs, nullptr);
 
   link::Participant participant(cfg.link);
-  const link::QosPtr sq = link::make_qos(link::Topic::kSafetyState, link::Role::kReader, cfg.link);
-  const link::QosPtr rq = link::make_qos(link::Topic::kRobotState, link::Role::kReader, cfg.link);
-  link::Entity safety(dds_create_reader(participant.subscriber(), participant.topic(link::Topic::kSafetyState), sq.get(),
-                                        nullptr));
-  link::Entity robot(dds_create_reader(participant.subscriber(), participant.topic(link::Topic::kRobotState), rq.get(),
-                                       nullptr));
-  if (!safety || !robot) {
-    std::fprintf(stderr, "cellguard monitor: cannot create the DDS readers\n");
+  std::optional<link::TypedReader<link::wire::SafetyState>> safety;
+  std::optional<link::TypedReader<link::wire::RobotState>> robot;
+  try {
+    safety.emplace(participant, link::Topic::kSafetyState);
+    robot.emplace(participant, link::Topic::kRobotState);
+  } catch (const link::LinkError& e) {
+    std::fprintf(stderr, "cellguard monitor: cannot create the DDS readers: %s\n", e.what());
     return kExitFailure;
   }
-  const std::int64_t start = mono_ns();
+  const link::InputLimits lim{cfg.supervisor.limits.max_position_m, cfg.supervisor.limits.max_input_speed_mps, true};
+  const std::int64_t start = rt::monotonic_now_ns();
   const std::int64_t end = a.duration_s > 0.0 ? start + static_cast<std::int64_t>(a.duration_s * 1e9) : 0;
   std::int64_t next = start + static_cast<std::int64_t>(a.interval_ms) * 1'000'000;
   std::uint64_t n_safety = 0;
@@ -83,27 +83,21 @@ int run_monitor(const MonitorArgs& a) {
     const timespec wait{0, 5'000'000};
     const int sig = sigtimedwait(&sigs, nullptr, &wait);
     // Drain both readers.
-    link::wire::SafetyState ws{};
-    void* sp = &ws;
-    dds_sample_info_t info;
-    while (dds_take(safety.get(), &sp, &info, 1, 1) > 0) {
+    safety->take_each([&](const link::wire::SafetyState& ws) {
       core::SafetyState s;
-      if (info.valid_data && link::from_wire(ws, s) == link::RxError::kNone) {
+      if (link::from_wire(ws, s) == link::RxError::kNone) {
         ++n_safety;
         last_safety = s;
       }
-    }
-    link::wire::RobotState wr{};
-    void* rp = &wr;
-    while (dds_take(robot.get(), &rp, &info, 1, 1) > 0) {
+    });
+    robot->take_each([&](const link::wire::RobotState& wr) {
       core::RobotState r;
-      const link::InputLimits lim{cfg.supervisor.limits.max_position_m, cfg.supervisor.limits.max_input_speed_mps, true};
-      if (info.valid_data && link::from_wire(wr, lim, r) == link::RxError::kNone) {
+      if (link::from_wire(wr, lim, r) == link::RxError::kNone) {
         ++n_robot;
         last_robot = r;
       }
-    }
-    const std::int64_t now = mono_ns();
+    });
+    const std::int64_t now = rt::monotonic_now_ns();
     const bool finish = sig == SIGINT || sig == SIGTERM || (end != 0 && now >= end);
     if (now >= next || finish) {
       nlohmann::json j;
@@ -139,6 +133,7 @@ std::function<int()> setup(CLI::App& sub) {
   sub.add_option("--config", args->config, "cell configuration (its link: section; default: the embedded cell)");
   sub.add_option("--duration-s", args->duration_s, "stop after this long (0 = until SIGINT/SIGTERM)");
   sub.add_option("--interval-ms", args->interval_ms, "one JSON line per interval (default 1000)");
+  sub.add_option("--role", args->role, "DDS Security identity to run as (default monitor: subscribes only)");
   return [args] { return run_monitor(*args); };
 }
 

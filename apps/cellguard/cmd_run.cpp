@@ -16,6 +16,7 @@
 #include <string>
 
 #include "cellguard/camera/camera_driver.hpp"
+#include "cellguard/camera/synthetic_source.hpp"
 #include "cellguard/command.hpp"
 #include "cellguard/config/config.hpp"
 #include "cellguard/core/camera_model.hpp"
@@ -23,27 +24,23 @@
 #include "cellguard/driver_common/record_sink.hpp"
 #include "cellguard/host_check.hpp"
 #include "cellguard/service_monitor.hpp"
-#include "cellguard/kinect/freenect_source.hpp"
 #include "cellguard/kinect/kinect_driver.hpp"
-#include "cellguard/kinect/shm_depth_source.hpp"
 #include "cellguard/kinect/synthetic_source.hpp"
+#include "cellguard/link/clock_sync.hpp"
 #include "cellguard/link/doorbell.hpp"
+#include "cellguard/link/node_health.hpp"
 #include "cellguard/link/publisher.hpp"
 #include "cellguard/link/receiver.hpp"
+#include "cellguard/link/security.hpp"
 #include "cellguard/rt/channels.hpp"
 #include "cellguard/rt/heartbeat.hpp"
 #include "cellguard/rt/runtime.hpp"
-#include "cellguard/sim/scene.hpp"
+#include "cellguard/rt/clock.hpp"
+#include "sensor_setup.hpp"
 
 namespace cellguard::app {
 
 namespace {
-
-std::int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 /// The loop's output notification as the publisher's doorbell (one atomic add, a FUTEX_WAKE
 /// only when the publisher sleeps: real-time safe).
@@ -107,13 +104,19 @@ void print_errors(const config::LoadResult& r) {
 }
 
 int run_controller(const RunArgs& a) {
-  config::LoadResult loaded = a.config.empty() ? config::load_default() : config::load_file(a.config);
+  // The controller runs as the cell's "controller" identity: its credentials are checked with
+  // the file (missing or invalid ones: rejected at their key, with the command that makes them).
+  config::LoadOptions lopt;
+  lopt.credential_roles = {"controller"};
+  config::LoadResult loaded = a.config.empty() ? config::load_default(lopt) : config::load_file(a.config, lopt);
   if (!loaded.ok()) {
     print_errors(loaded);
     std::fprintf(stderr, "cellguard run: configuration rejected, nothing started\n");
     return kExitInvalid;
   }
+  loaded.config->link.security.role = "controller";
   const config::CellConfig& cfg = *loaded.config;
+  std::fprintf(stderr, "cellguard run: %s\n", link::security_summary(cfg.link.security).c_str());
   // SR-16: in enforce mode a host that fails the real-time audit runs nothing (each check named).
   if (!host_fit_to_run(cfg)) return kExitHostNotFit;
   // SIGINT/SIGTERM are taken synchronously by this thread; every thread created below inherits
@@ -133,6 +136,13 @@ int run_controller(const RunArgs& a) {
   auto skeleton_monitor = std::make_unique<SkeletonMonitorRing>();
 
   link::Participant participant(cfg.link);
+  // Clock probes (issue 13): answers the robot interface's (it ages the overrides by them) and,
+  // unless every peer shares this clock, probes the robot interface and sensor nodes so their
+  // stamps are dated on this host's clock within a known bound.
+  link::ClockSyncOptions clock_options;
+  clock_options.own_streams = link::kStreamBitOverride;
+  clock_options.probe = !cfg.link.shared_clock;
+  link::ClockSync clock(participant, clock_options);
   const link::InputLimits limits{cfg.supervisor.limits.max_position_m, cfg.supervisor.limits.max_input_speed_mps,
                                  cfg.link.shared_clock};
   rt::LoopInputs inputs;
@@ -142,6 +152,7 @@ int run_controller(const RunArgs& a) {
   driver_common::RingSink<core::RobotState, rt::RobotRing> robot_sink(*robot_ring);
   link::Receiver robot_rx(participant, link::RxStream::kRobotState, limits, &robot_status);
   robot_rx.set_sink(&robot_sink);
+  robot_rx.set_clock(&clock, link::kStreamBitRobotState, true);
   StatusHeartbeat robot_hb(robot_status);
   inputs.robot = robot_ring.get();
   inputs.link_heartbeat = &robot_hb;
@@ -156,34 +167,9 @@ int run_controller(const RunArgs& a) {
   core::CameraModel camera_model;
   std::optional<link::Receiver> camera_rx;
   if (cfg.camera_enabled) {
-    if (const core::Status s =
-            camera_model.init(cfg.camera_calibration.intrinsics, cfg.camera_calibration.camera_from_world);
-        !s.ok()) {
-      std::fprintf(stderr, "cellguard run: camera.calibration_file: %s: %s\n", s.field, s.reason);
-      return kExitInvalid;
-    }
-    std::unique_ptr<camera::FrameSource> source;
-    if (cfg.camera.source == "synthetic") {
-      camera::SyntheticOptions so;
-      so.fps = cfg.camera_synthetic.fps;
-      so.render.noise_sigma = cfg.camera_synthetic.noise_sigma;
-      so.render.noise_seed = cfg.camera_synthetic.seed;
-      // The default synthetic cell is empty: floor only (people and objects come from the HIL).
-      source = camera::make_synthetic_source(
-          camera_model, [](std::int64_t, std::uint64_t, sim::Scene&) { return true; }, so);
-    } else {
-      camera::SourceOptions so;
-      so.capture_latency_ns = static_cast<std::int64_t>(cfg.camera.capture_latency_ms * 1e6);
-      std::string error;
-      source = camera::make_frame_source(cfg.camera.source, so, error);
-      if (!source) {
-        std::fprintf(stderr, "cellguard run: camera.source: %s\n", error.c_str());
-        return kExitInvalid;
-      }
-    }
-    if (const core::Status s = camera_driver.init(cfg.camera, camera_model, std::move(source), camera_sink, camera_status);
-        !s.ok()) {
-      std::fprintf(stderr, "cellguard run: %s: %s\n", s.field, s.reason);
+    std::string error;
+    if (!init_camera(cfg, camera_model, camera_driver, camera_sink, camera_status, error)) {
+      std::fprintf(stderr, "cellguard run: %s\n", error.c_str());
       return kExitInvalid;
     }
     inputs.camera = camera_ring.get();
@@ -191,6 +177,7 @@ int run_controller(const RunArgs& a) {
   } else if (cfg.link.subscribe_obstacles) {
     camera_rx.emplace(participant, link::RxStream::kObstacles, limits, &camera_status);
     camera_rx->set_sink(&remote_camera_sink);
+    camera_rx->set_clock(&clock, link::kStreamBitObstacles, true);
     inputs.camera = camera_ring.get();
     inputs.camera_heartbeat = &camera_hb;
   }
@@ -206,18 +193,11 @@ int run_controller(const RunArgs& a) {
   kinect::KinectDriver kinect_driver;
   std::optional<StatusHeartbeat> kinect_driver_hb;
   if (cfg.kinect.enabled) {
-    std::unique_ptr<kinect::DepthSource> depth;
-    switch (cfg.kinect.source.kind) {
-      case kinect::SourceKind::kSynthetic:
-        depth = std::make_unique<kinect::SyntheticDepthSource>(cfg.kinect, kinect_scene);
-        break;
-      case kinect::SourceKind::kShm:
-        depth = std::make_unique<kinect::ShmDepthSource>(cfg.kinect.source);
-        break;
-      case kinect::SourceKind::kFreenect:
-      case kinect::SourceKind::kFakenect:
-        depth = std::make_unique<kinect::FreenectSource>(cfg.kinect.source);
-        break;
+    std::string error;
+    std::unique_ptr<kinect::DepthSource> depth = kinect::make_cell_depth_source(cfg.kinect, kinect_scene, error);
+    if (!depth) {
+      std::fprintf(stderr, "cellguard run: %s\n", error.c_str());
+      return kExitInvalid;
     }
     if (const core::Status s = kinect_driver.init(cfg.kinect, std::move(depth), kinect_local_sink); !s.ok()) {
       std::fprintf(stderr, "cellguard run: %s: %s\n", s.field, s.reason);
@@ -229,6 +209,7 @@ int run_controller(const RunArgs& a) {
   } else if (cfg.link.subscribe_skeletons) {
     kinect_rx.emplace(participant, link::RxStream::kSkeletons, limits, &kinect_status);
     kinect_rx->set_sink(&kinect_sink);
+    kinect_rx->set_clock(&clock, link::kStreamBitSkeletons, true);
     inputs.kinect = kinect_ring.get();
     inputs.kinect_heartbeat = &kinect_hb;
   }
@@ -239,6 +220,8 @@ int run_controller(const RunArgs& a) {
   if (cfg.link.subscribe_external_skeletons) {
     external_rx.emplace(participant, link::RxStream::kExternalSkeletons, limits, &external_status);
     external_rx->set_sink(&external_sink);
+    // A third-party tracker may not answer probes: its records are then stamped on receipt.
+    external_rx->set_clock(&clock, link::kStreamBitExternalSkeletons, false);
     inputs.external = external_ring.get();
     inputs.external_heartbeat = &external_hb;
   }
@@ -255,6 +238,9 @@ int run_controller(const RunArgs& a) {
     return kExitInvalid;
   }
 
+  // The remote sensor nodes' own health reports, folded into the diagnostics.
+  std::optional<link::NodeHealthReader> node_health;
+  if (cfg.link.subscribe_obstacles || cfg.link.subscribe_skeletons) node_health.emplace(participant);
   link::RingSource<core::TickOutputs, rt::OutputRing> outputs(runtime.outputs());
   link::RingSource<core::ObstacleFrame, ObstacleMonitorRing> obstacle_src(*obstacle_monitor);
   link::RingSource<core::SkeletonFrame, SkeletonMonitorRing> skeleton_src(*skeleton_monitor);
@@ -263,7 +249,8 @@ int run_controller(const RunArgs& a) {
   ps.obstacles = cfg.link.publish_obstacles ? &obstacle_src : nullptr;
   ps.skeletons = cfg.link.publish_skeletons ? &skeleton_src : nullptr;
   ps.doorbell = &output_bell;
-  ps.diagnostics = [&runtime, &robot_rx](link::Diagnostics& d) {
+  ps.diagnostics = [&runtime, &robot_rx, &camera_rx, &kinect_rx, &external_rx, &node_health,
+                    period = cfg.link.diagnostics_period_ns](link::Diagnostics& d) {
     rt::LoopStatus st;
     if (!runtime.loop().read_status(st)) return false;
     d.stamp_ns = st.now_ns;
@@ -272,6 +259,7 @@ int run_controller(const RunArgs& a) {
     d.ticks = st.tick;
     d.protective_stops = st.supervisor.protective_stops;
     d.invalid_records = st.supervisor.invalid_records;
+    d.invalid_by_reason = st.supervisor.invalid_by_reason;
     d.output_rejected = st.supervisor.output_rejected;
     d.robot_rx_accepted = robot_rx.counters().accepted.load(std::memory_order_relaxed);
     d.robot_rx_rejected = robot_rx.counters().rejected_total();
@@ -283,11 +271,37 @@ int run_controller(const RunArgs& a) {
     d.deadline_misses = ev.counters.deadline_misses.load(std::memory_order_relaxed);
     d.overruns = ev.counters.missed_periods.load(std::memory_order_relaxed);
     d.worst_cycle_ns = ev.stage(rt::Stage::kTickTotal).max_ns();
+    // One-way delay of each remote stream (issue 13): network and the peer's own pipeline.
+    const std::pair<core::StreamId, const link::Receiver*> rxs[] = {
+        {core::StreamId::kRobot, &robot_rx},
+        {core::StreamId::kCamera, camera_rx ? &*camera_rx : nullptr},
+        {core::StreamId::kKinect, kinect_rx ? &*kinect_rx : nullptr},
+        {core::StreamId::kExternalSkeleton, external_rx ? &*external_rx : nullptr}};
+    for (const auto& [id, rx] : rxs) {
+      if (rx == nullptr) continue;
+      const auto i = static_cast<std::size_t>(id);
+      d.stream_delay_ns[i] = rx->counters().last_delay_ns.load(std::memory_order_relaxed);
+      d.stream_delay_bound_ns[i] = rx->counters().delay_bound_ns.load(std::memory_order_relaxed);
+      d.stream_delay_max_ns[i] = rx->counters().max_delay_ns.load(std::memory_order_relaxed);
+    }
+    if (node_health) {
+      node_health->poll(st.now_ns);
+      link::NodeHealthReport n;
+      if (node_health->latest(link::kStreamBitObstacles, st.now_ns, 3 * period, n)) {
+        d.node_driver_health[static_cast<std::size_t>(core::StreamId::kCamera)] = n.camera.health;
+        d.node_pipeline_ns[static_cast<std::size_t>(core::StreamId::kCamera)] = n.camera.pipeline_ns;
+      }
+      if (node_health->latest(link::kStreamBitSkeletons, st.now_ns, 3 * period, n)) {
+        d.node_driver_health[static_cast<std::size_t>(core::StreamId::kKinect)] = n.kinect.health;
+        d.node_pipeline_ns[static_cast<std::size_t>(core::StreamId::kKinect)] = n.kinect.pipeline_ns;
+      }
+    }
     return true;
   };
   link::OutputPublisher publisher(participant, std::move(ps));
 
   // Start: consumers first, then producers, then the loop.
+  clock.start();
   publisher.start();
   robot_rx.start();
   if (camera_rx) camera_rx->start();
@@ -309,27 +323,28 @@ int run_controller(const RunArgs& a) {
     kinect_driver.stop();
     return kExitFailure;
   }
-  std::fprintf(stderr, "cellguard run: cell '%s' running (%s, domain %u, partition '%s'); SIGINT/SIGTERM stops\n",
-               cfg.name.c_str(), cfg.source_file.c_str(), cfg.link.domain_id, cfg.link.partition.c_str());
+  std::fprintf(stderr, "cellguard run: cell '%s' running (%s, domain %u, partition '%s', %s); SIGINT/SIGTERM stops\n",
+               cfg.name.c_str(), cfg.source_file.c_str(), cfg.link.domain_id, cfg.link.partition.c_str(),
+               cfg.link.security.enabled ? link::to_string(cfg.link.security.crypto) : "UNSECURED");
   // systemd: READY once the loop ticks, the watchdog fed from the loop's progress, stop reasons
   // as structured journal fields; its own thread (a no-op outside systemd).
   ServiceMonitor service_monitor(runtime, cfg.name);
   service_monitor.start();
 
-  const std::int64_t end_ns = a.duration_s > 0.0 ? now_ns() + static_cast<std::int64_t>(a.duration_s * 1e9) : 0;
+  const std::int64_t end_ns = a.duration_s > 0.0 ? rt::monotonic_now_ns() + static_cast<std::int64_t>(a.duration_s * 1e9) : 0;
   int sig = 0;
   while (true) {
     const timespec wait{0, 50'000'000};
     sig = sigtimedwait(&sigs, nullptr, &wait);
     if (sig == SIGINT || sig == SIGTERM) break;
-    if (end_ns != 0 && now_ns() >= end_ns) break;
+    if (end_ns != 0 && rt::monotonic_now_ns() >= end_ns) break;
   }
 
   // Orderly end: final stop from the loop, then one more from the publisher, both acknowledged.
   service_monitor.stop(sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "duration");
   const bool loop_final = runtime.shutdown();
   publisher.stop();
-  const bool acked = publisher.publish_final_stop(now_ns(), 200'000'000);
+  const bool acked = publisher.publish_final_stop(rt::monotonic_now_ns(), 200'000'000);
   camera_driver.stop();
   kinect_scene.finish();
   kinect_driver.stop();
@@ -337,15 +352,21 @@ int run_controller(const RunArgs& a) {
   if (camera_rx) camera_rx->stop();
   if (kinect_rx) kinect_rx->stop();
   if (external_rx) external_rx->stop();
+  clock.stop();
   std::fprintf(stderr,
                "cellguard run: stopped (%s); final stop from the loop %s, final stop acknowledged %s; "
-               "overrides published %llu, write errors %llu; robot states accepted %llu rejected %llu\n",
+               "overrides published %llu, write errors %llu; robot states accepted %llu rejected %llu (sequence %llu, "
+               "no clock %llu)\n",
                sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "duration", loop_final ? "sent" : "NOT sent",
                acked ? "yes" : "no (no robot interface?)",
                static_cast<unsigned long long>(publisher.counters().overrides.load()),
                static_cast<unsigned long long>(publisher.counters().write_errors.load()),
                static_cast<unsigned long long>(robot_rx.counters().accepted.load()),
-               static_cast<unsigned long long>(robot_rx.counters().rejected_total()));
+               static_cast<unsigned long long>(robot_rx.counters().rejected_total()),
+               static_cast<unsigned long long>(
+                   robot_rx.counters().rejected[static_cast<std::size_t>(link::RxError::kSequence)].load()),
+               static_cast<unsigned long long>(
+                   robot_rx.counters().rejected[static_cast<std::size_t>(link::RxError::kNoClock)].load()));
   return kExitOk;
 }
 

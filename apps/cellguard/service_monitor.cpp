@@ -1,9 +1,8 @@
 #include "cellguard/service_monitor.hpp"
 
-#include <ctime>
-
 #include <cstdio>
 
+#include "cellguard/rt/clock.hpp"
 #include "cellguard/rt/names.hpp"
 #include "cellguard/service/systemd.hpp"
 
@@ -12,12 +11,6 @@ namespace cellguard::app {
 namespace {
 
 constexpr std::int64_t kPollNs = 20'000'000;
-
-std::int64_t mono_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 std::string hex(std::uint64_t v) {
   char b[24];
@@ -50,11 +43,10 @@ void ServiceMonitor::run() noexcept {
   char rbuf[512];
   char fbuf[256];
   while (!stop_.load(std::memory_order_relaxed)) {
-    const timespec nap{0, kPollNs};
-    nanosleep(&nap, nullptr);
+    rt::sleep_for_ns(kPollNs);
     rt::LoopStatus st;
     if (!runtime_.loop().read_status(st)) continue;  // no tick yet
-    const std::int64_t now = mono_ns();
+    const std::int64_t now = rt::monotonic_now_ns();
     const rt::LoopCounters& c = runtime_.runner().evidence().counters;
     const std::uint64_t tick = c.ticks.load(std::memory_order_relaxed);
     const std::int64_t last_tick_ns = c.last_tick_ns.load(std::memory_order_relaxed);

@@ -1,9 +1,10 @@
-#include "yaml_reader.hpp"
+#include "cellguard/config/yaml_reader.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
-namespace cellguard::config::detail {
+namespace cellguard::config::yaml {
 
 Position position(const YAML::Node& n) {
   const YAML::Mark m = n.Mark();
@@ -34,7 +35,8 @@ Section::Section(Context& ctx, const YAML::Node& node, std::string path, Positio
   for (const auto& kv : node) {
     const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
     const Position kp = position(kv.first);
-    if (!kv.first.IsScalar()) {
+    // An empty key (`"": 1`, a bare tag) has no name to report or to ask for (found by fuzzing).
+    if (!kv.first.IsScalar() || key.empty()) {
       ctx_.error(kp, path_of("?"), "keys must be plain names");
       continue;
     }
@@ -118,6 +120,31 @@ void Section::number(const char* key, double& out) {
     return;
   }
   out = v;
+}
+
+void Section::number(const char* key, double& out, double lo, double hi) {
+  double v = out;
+  const std::size_t before = ctx_.errors.size();
+  number(key, v);
+  if (ctx_.errors.size() != before || !present(key)) return;
+  if (v < lo || v > hi) {
+    char b[160];
+    std::snprintf(b, sizeof b, "must be in [%g, %g], got %g", lo, hi, v);
+    ctx_.error(ctx_.position_of(path_of(key)), path_of(key), b);
+    return;
+  }
+  out = v;
+}
+
+void Section::error(const char* key, const std::string& reason) {
+  for (std::size_t i = 0; i < values_.size(); ++i) {
+    if (values_[i].first == key) {
+      const Position p = position(values_[i].second);
+      ctx_.error(p.line > 0 ? p : key_positions_[i], path_of(key), reason);
+      return;
+    }
+  }
+  ctx_.error(at_, path_of(key), reason);
 }
 
 void Section::number(const char* key, float& out) {
@@ -280,4 +307,4 @@ Position Section::child_position(const char* key) const {
   return ctx_.position_of(path_of(key));
 }
 
-}  // namespace cellguard::config::detail
+}  // namespace cellguard::config::yaml

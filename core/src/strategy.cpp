@@ -8,7 +8,7 @@ namespace cellguard::core {
 
 namespace {
 constexpr double kHalfPi = std::numbers::pi / 2.0;
-constexpr int kProjectionSweeps = 64;
+constexpr int kProjectionSweeps = 32;
 
 double logistic(double x) noexcept { return 1.0 / (1.0 + std::exp(-x)); }
 }  // namespace
@@ -105,24 +105,6 @@ Eigen::Vector3d arm_deflect(const Eigen::Vector3d& v_r, const Eigen::Vector3d& a
   return v_r.norm() * (std::cos(gamma) * au.u + std::sin(gamma) * v.u);
 }
 
-double ssm_protective_distance(double v_h_mps, double v_r_mps, const SsmParams& p) noexcept {
-  const double vh = std::max(v_h_mps, p.v_h_min_mps);
-  const double vr = std::max(v_r_mps, 0.0);
-  return vh * (p.t_r_s + p.t_s_s) + vr * p.t_r_s + vr * vr / (2.0 * p.a_stop_mps2) + p.c_m + p.z_d_m + p.z_r_m;
-}
-
-double ssm_speed_cap(double separation_m, double v_h_mps, const SsmParams& p) noexcept {
-  const double vh = std::max(v_h_mps, p.v_h_min_mps);
-  const double k = vh * (p.t_r_s + p.t_s_s) + p.c_m + p.z_d_m + p.z_r_m - separation_m;
-  if (!(k < 0.0)) {
-    return 0.0;
-  }
-  // v^2 / (2a) + v T_r + k = 0  =>  v = a (-T_r + sqrt(T_r^2 - 2 k / a))
-  const double a = p.a_stop_mps2;
-  const double v = a * (-p.t_r_s + std::sqrt(p.t_r_s * p.t_r_s - 2.0 * k / a));
-  return std::isfinite(v) ? std::max(v, 0.0) : 0.0;
-}
-
 bool ConstraintSet::add(const Eigen::Vector3d& n, double limit) noexcept {
   const UnitResult u = unit(n);
   if (!u.ok || !std::isfinite(limit)) {
@@ -137,7 +119,28 @@ bool ConstraintSet::add(const Eigen::Vector3d& n, double limit) noexcept {
   return true;
 }
 
-bool enforce_constraints(Eigen::Vector3d& v, const ConstraintSet& set, double tol) noexcept {
+bool ConstraintSet::add_scaled(const Eigen::Vector3d& n, double limit) noexcept {
+  const double len = n.norm();
+  if (!std::isfinite(len) || !std::isfinite(limit)) {
+    ++dropped;
+    return false;
+  }
+  if (len < 1e-9) {
+    return true;  // the point does not move under the command: nothing to bound
+  }
+  if (count >= items.size()) {
+    ++dropped;
+    return false;
+  }
+  items[count++] = {n / len, std::max(limit, 0.0) / len};
+  return true;
+}
+
+EnforceResult enforce_constraints(Eigen::Vector3d& v, const ConstraintSet& set, double tol) noexcept {
+  if (set.dropped != 0 || !v.allFinite()) {
+    v.setZero();
+    return EnforceResult::kStopped;
+  }
   for (int sweep = 0; sweep < kProjectionSweeps; ++sweep) {
     bool changed = false;
     for (std::size_t i = 0; i < set.count; ++i) {
@@ -151,12 +154,19 @@ bool enforce_constraints(Eigen::Vector3d& v, const ConstraintSet& set, double to
       break;
     }
   }
-  for (std::size_t i = 0; i < set.count; ++i) {
-    if (!(v.dot(set.items[i].n) <= set.items[i].limit + tol)) {
-      return false;
-    }
+  bool ok = v.allFinite();
+  for (std::size_t i = 0; i < set.count && ok; ++i) {
+    ok = v.dot(set.items[i].n) <= set.items[i].limit + tol;
   }
-  return set.dropped == 0 && v.allFinite();
+  if (ok) {
+    return EnforceResult::kProjected;
+  }
+  if (!v.allFinite()) {
+    v.setZero();
+    return EnforceResult::kStopped;
+  }
+  v *= speed_scale_for(v, set);
+  return EnforceResult::kScaled;
 }
 
 double speed_scale_for(const Eigen::Vector3d& v_r, const ConstraintSet& set) noexcept {

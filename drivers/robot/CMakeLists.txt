@@ -5,7 +5,8 @@ add_library(cellguard_robot STATIC
   src/override_monitor.cpp
   src/params.cpp
   src/robot_interface.cpp
-  src/sim_robot.cpp)
+  src/sim_robot.cpp
+  src/writer_pin.cpp)
 add_library(cellguard::robot ALIAS cellguard_robot)
 target_include_directories(cellguard_robot PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(cellguard_robot PUBLIC cellguard::core cellguard::link Threads::Threads)

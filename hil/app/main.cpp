@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cellguard/hil/scenario.hpp"
+#include "relay.hpp"
 #include "rig.hpp"
 
 #ifndef CELLGUARD_HIL_CONTROLLER
@@ -53,6 +54,9 @@ int main(int argc, char** argv) {
   CLI::App* run = cli.add_subcommand("run", "run scenarios, judge them, print the summary table");
   run->add_option("scenarios", opt.scenarios, "scenario files (YAML)")->required();
   run->add_option("--config", opt.config, "base cell YAML the per-scenario configuration is derived from")->required();
+  run->add_option("--cell-override", opt.cell_override,
+                  "YAML mapping merged over the base cell before each scenario's controller_config "
+                  "(e.g. config/variants/human-speed-measured.yaml)");
   run->add_option("--out", opt.out_dir, "output folder (one sub-folder per scenario, summary.json)")->required();
   run->add_option("--controller", opt.controller_exe, "controller executable (default: the build tree's cellguard)");
   run->add_option("--robot", opt.robot_exe, "robot interface executable (default: the build tree's cellguard-robot)");
@@ -64,8 +68,24 @@ int main(int argc, char** argv) {
   run->add_option("--controller-nice", opt.controller_nice, "nice value of the controller process (0 = inherit)");
   run->add_option("--core-instructions", opt.core_instructions,
                   "callgrind figure of one core step (tests/bench/callgrind_core.sh): first entry of the timing evidence");
+  run->add_option("--netns-controller", opt.netns_controller, "network namespace of the controller (/run/netns/NAME)");
+  run->add_option("--netns-robot", opt.netns_robot, "network namespace of the robot interface");
+  run->add_option("--netns-node", opt.netns_node, "network namespace of the sensor node (--sensor-node)");
+  run->add_option("--dds-config", opt.dds_config, "Cyclone configuration of every process (default: loopback)");
+  run->add_flag("--sensor-node", opt.sensor_node, "the camera on a sensor node (cellguard node) over DDS");
   run->add_flag("--no-plots", no_plots, "do not draw the PNG plots");
   run->add_flag("--no-progress", no_progress, "no progress line");
+
+  std::vector<std::string> relay_cfgs;
+  CLI::App* relay = cli.add_subcommand("relay", "internal: the link relay process of the robot_state_loss fault");
+  relay->add_option("configs", relay_cfgs, "controller-side and robot-side cell files")->required()->expected(2);
+  relay->group("");  // not for users: the rig starts it
+  std::vector<std::string> judge_dirs;
+  std::string judge_out;
+  CLI::App* judge = cli.add_subcommand("judge", "re-judge finished run folders against the truth (SSM, collisions, target)");
+  judge->add_option("dirs", judge_dirs, "run folders (DIR/<scenario>) with report.json, cell.yaml, robot_trajectory.csv")
+      ->required();
+  judge->add_option("--out", judge_out, "write the figures as JSON here");
 
   std::vector<std::string> check_files;
   CLI::App* check = cli.add_subcommand("check", "validate scenario files only");
@@ -78,6 +98,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
 
+  if (relay->parsed()) return app::run_relay(relay_cfgs[0], relay_cfgs[1]);
   if (check->parsed()) {
     int bad = 0;
     for (const std::string& f : check_files) {
@@ -91,6 +112,9 @@ int main(int argc, char** argv) {
       }
     }
     return bad == 0 ? 0 : 2;
+  }
+  if (judge->parsed()) {
+    return app::judge_dirs(judge_dirs, judge_out);
   }
   opt.plots = !no_plots;
   opt.progress = !no_progress;

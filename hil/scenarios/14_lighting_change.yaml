@@ -7,7 +7,8 @@ name: lighting_change
 requirements: [SR-06]
 description: >
   A crate 0.85 m from the robot's path; the light gain steps to 0.8 at t = 3 s and ramps to
-  1.15 at t = 7 s. Expect exactly one camera obstacle in 98 % of the frames, no collision, the
+  1.15 at t = 7 s. Expect exactly one camera obstacle in 98 % of the frames, its blob area within
+  1.5x the crate's projected area + 2000 px (no phantom) in 98 % of them, no collision, the
   target reached.
 duration_s: 11
 seed: 131
@@ -32,6 +33,7 @@ expect:
   reached_target: true
   hazard: none
   camera_obstacles: {min: 1, max: 1, fraction: 0.98}
+  camera_phantom: {max_area_ratio: 1.5, margin_px: 2000, fraction: 0.98}
   e2e_latency_p99: {max_ms: 5.0, allowance_ms: 15.0}
 allowance_note: >
   e2e latency: 15 ms allowance for the shared VM's scheduling stalls (README "Timing

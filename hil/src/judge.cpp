@@ -5,8 +5,10 @@
 #include <set>
 #include <sstream>
 
+#include "cellguard/core/names.hpp"
 #include "cellguard/hil/distance.hpp"
 #include "cellguard/hil/world.hpp"
+#include "cellguard/rt/names.hpp"
 
 namespace cellguard::hil {
 
@@ -107,16 +109,11 @@ bool camera_sees(const JudgeConfig& cfg, const Eigen::Vector3d& p) {
 bool hazard_onset(const Scenario& s, const WorldFrame& w, double ts, const RobotSample& rs, const JudgeConfig& cfg) {
   if (hazard_planar(s, w, rs.pos_m, cfg) > cfg.rho_m) return false;
   if (s.expect.onset == Expectations::Onset::kWithinRho) return true;
-  // In view: some primitive of the hazard's owner (any part) inside the camera image.
+  // In view: a primitive of the hazard (its owner, and its part when one is named: a head is
+  // in view when the head is, not the hand) inside the camera image.
   bool seen = false;
   const sim::Scene& sc = w.scene;
-  auto owner_ok = [&](const PrimitiveTag& t) {
-    if (s.expect.hazard_of.empty()) return !s.expect.hazard_part || t.owner == PrimitiveTag::Owner::kPerson;
-    const std::string& n = t.owner == PrimitiveTag::Owner::kObstacle
-                               ? (t.index < s.obstacles.size() ? s.obstacles[t.index].name : std::string())
-                               : (t.index < s.people.size() ? s.people[t.index].name : std::string());
-    return n == s.expect.hazard_of;
-  };
+  auto owner_ok = [&](const PrimitiveTag& t) { return tag_wanted(s, t); };
   auto e3 = [](const core::Vec3& v) { return Eigen::Vector3d(v.x, v.y, v.z); };
   for (std::uint32_t i = 0; i < sc.sphere_count && !seen; ++i) {
     seen = owner_ok(w.sphere_tag[i]) && camera_sees(cfg, e3(sc.spheres[i].center_m));
@@ -133,8 +130,21 @@ bool hazard_onset(const Scenario& s, const WorldFrame& w, double ts, const Robot
     const auto& c = sc.cylinders[i];
     seen = owner_ok(w.cylinder_tag[i]) && camera_sees(cfg, e3(c.base_m) + Eigen::Vector3d(0.0, 0.0, c.height_m));
   }
+  if (s.expect.onset == Expectations::Onset::kInView) return seen;
+  // The danger-index trigger is the strategy's own (core views.cpp): a camera obstacle with the
+  // person's joints in it, or a Kinect-only hazard (a tracked person near the robot that no
+  // camera obstacle explains). So for a person the hazard is observable when the overhead camera
+  // sees the part or the Kinect's skeleton stream carries the person (skeleton mode: present and
+  // not kinect_hidden). A head outside the camera image but tracked by the Kinect is a hazard.
+  if (!seen && s.kinect == KinectMode::kSkeleton && s.expect.hazard_part) {
+    for (const PersonSpec& p : s.people) {
+      if ((s.expect.hazard_of.empty() || p.name == s.expect.hazard_of) && present(p, ts) &&
+          !(ts >= p.hidden_from_s && ts < p.hidden_until_s)) {
+        seen = true;
+      }
+    }
+  }
   if (!seen) return false;
-  if (s.expect.onset == Expectations::Onset::kInView) return true;
   // Danger index with true velocities: the nearest joint of the hazard's part(s).
   double di = -1e9;
   for (std::size_t pi = 0; pi < s.people.size(); ++pi) {
@@ -191,74 +201,53 @@ Stats stats_ms(std::vector<double> v) {
   return s;
 }
 
-const char* class_name(core::ObstacleClass c) noexcept {
-  switch (c) {
-    case core::ObstacleClass::kNone: return "none";
-    case core::ObstacleClass::kNonHuman: return "non_human";
-    case core::ObstacleClass::kHumanBody: return "human_body";
-    case core::ObstacleClass::kHumanArm: return "human_arm";
-    case core::ObstacleClass::kHumanHead: return "human_head";
-  }
-  return "unknown";
-}
+const char* class_name(core::ObstacleClass c) noexcept { return core::enum_name(core::kObstacleClassNames, c); }
 
 std::vector<std::string> reason_names(std::uint64_t r) {
-  static const char* const kStreams[] = {"camera", "kinect", "robot", "external_skeleton"};
-  static const char* const kKinds[] = {"missing", "stale", "frozen", "invalid"};
+  // The one table of reason-bit names (rt/names.hpp).
   std::vector<std::string> out;
-  for (unsigned s = 0; s < 4; ++s) {
-    for (unsigned k = 0; k < 4; ++k) {
-      if ((r & (1ULL << (4 * s + k))) != 0) out.push_back(std::string(kStreams[s]) + "_" + kKinds[k]);
-    }
-  }
-  static constexpr struct {
-    std::uint64_t bit;
-    const char* name;
-  } kOthers[] = {{core::kReasonStreamNotReady, "not_ready"},
-                 {core::kReasonLoopOverrun, "loop_overrun"},
-                 {core::kReasonHeartbeat, "heartbeat"},
-                 {core::kReasonAllocation, "allocation"},
-                 {core::kReasonOperatorStop, "operator_stop"},
-                 {core::kReasonStartup, "startup"},
-                 {core::kReasonOutputInvalid, "output_invalid"},
-                 {core::kReasonRecovering, "recovering"},
-                 {core::kReasonSsmStop, "ssm_stop"},
-                 {core::kReasonSsmCap, "ssm_cap"},
-                 {core::kReasonHeadDanger, "head_danger"},
-                 {core::kReasonHeadInArea, "head_in_area"},
-                 {core::kReasonArmDanger, "arm_danger"},
-                 {core::kReasonObstacle, "obstacle"},
-                 {core::kReasonObstacleEscape, "obstacle_escape"},
-                 {core::kReasonTrackLostInZone, "track_lost_in_zone"},
-                 {core::kReasonHoldOff, "hold_off"},
-                 {core::kReasonCapacity, "capacity"},
-                 {core::kReasonHumanUnseenByCamera, "human_unseen_by_camera"},
-                 {core::kReasonRobotNotVelocityCapable, "robot_not_velocity_capable"},
-                 {core::kReasonGateRejected, "gate_rejected"},
-                 {core::kReasonClockFault, "clock_fault"}};
-  for (const auto& o : kOthers) {
-    if ((r & o.bit) != 0) out.emplace_back(o.name);
+  for (unsigned b = 0; b < 64; ++b) {
+    if ((r & (1ULL << b)) == 0) continue;
+    const char* n = rt::reason_bit_name(b);
+    out.emplace_back(n[0] != '\0' ? n : "bit" + std::to_string(b));
   }
   return out;
 }
 
-JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg) {
-  JudgeResult r;
-  const double tool_r = s.robot.tool_radius_m;
+namespace {
 
-  // ---- collisions, separation, hazard onset (ground truth at every robot period) ----------
-  bool in_contact = false;
+/// Collisions and separations (TCP ball against every primitive of the scene at every robot
+/// period) and the ground-truth hazard onset.
+struct Contacts {
   std::optional<std::int64_t> onset_ns;
-  const RobotSample* last = nullptr;
+  const RobotSample* last{nullptr};  // the last robot sample of the scenario
+};
+/// A robot point slower than this is at standstill (the SSM monitor's own "moving" threshold).
+constexpr double kRestSpeedMps = 1e-3;
+
+Contacts judge_contacts(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg, JudgeResult& r) {
+  Contacts c;
+  bool in_contact = false;
+  bool episode_collided = false;  // this contact episode already counted as a collision
+  const double tool_r = s.robot.tool_radius_m;
+  const RobotSample* prev = nullptr;
   for (const RobotSample& rs : tl.robot) {
+    // The TCP's speed from the applied motion: the logged velocity and the step from the last
+    // sample, whichever is larger (a robot that moved between two samples was not at rest).
+    double speed = rs.vel_mps.norm();
+    if (prev != nullptr && rs.t_ns > prev->t_ns) {
+      speed = std::max(speed, (rs.pos_m - prev->pos_m).norm() / (static_cast<double>(rs.t_ns - prev->t_ns) * 1e-9));
+    }
+    prev = &rs;
     if (rs.t_ns < tl.t0_ns || rs.t_ns > tl.end_ns) continue;
-    last = &rs;
+    c.last = &rs;
     r.max_speed_mps = std::max(r.max_speed_mps, rs.vel_mps.norm());
     const double ts = tl.scenario_s(rs.t_ns);
     const WorldFrame w = world_at(s, ts);
     const Nearest all = nearest(w, rs.pos_m, OwnerFilter::kAll, cfg.floor_z_m);
     if (!all.found) {
       in_contact = false;
+      episode_collided = false;
       continue;
     }
     const double sep = all.distance_m - tool_r;
@@ -271,34 +260,75 @@ JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg)
     const Nearest obs = nearest(w, rs.pos_m, OwnerFilter::kObstacles, cfg.floor_z_m);
     if (obs.found) r.min_separation_obstacle_m = std::min(r.min_separation_obstacle_m, obs.distance_m - tool_r);
     const bool contact = sep <= 0.0;
-    if (contact && !in_contact) {
-      ++r.collisions;
-      if (!r.first_collision_s) {
-        r.first_collision_s = ts;
-        r.first_collision_with = owner_name(s, all.tag);
+    if (!contact) {
+      episode_collided = false;
+    } else {
+      // One contact episode: a contact at rest when it begins with the robot standing; a
+      // collision (once per episode) as soon as the robot moves in it at any sample.
+      const bool moving = speed > kRestSpeedMps;
+      if (!in_contact && !moving) {
+        ++r.contacts_at_rest;
+        if (!r.first_contact_at_rest_s) {
+          r.first_contact_at_rest_s = ts;
+          r.first_contact_at_rest_with = owner_name(s, all.tag);
+        }
+      }
+      if (moving && !episode_collided) {
+        episode_collided = true;
+        ++r.collisions;
+        if (!r.first_collision_s) {
+          r.first_collision_s = ts;
+          r.first_collision_with = owner_name(s, all.tag);
+        }
       }
     }
     in_contact = contact;
-    if (!onset_ns && hazard_onset(s, w, ts, rs, cfg)) onset_ns = rs.t_ns;
+    if (!c.onset_ns && hazard_onset(s, w, ts, rs, cfg)) c.onset_ns = rs.t_ns;
   }
-  if (onset_ns) r.hazard_onset_s = tl.scenario_s(*onset_ns);
+  if (c.onset_ns) r.hazard_onset_s = tl.scenario_s(*c.onset_ns);
   {
-    Check c{"collisions", true, r.collisions <= s.expect.max_collisions, static_cast<double>(r.collisions),
+    Check k{"collisions", true, r.collisions <= s.expect.max_collisions, static_cast<double>(r.collisions),
             static_cast<double>(s.expect.max_collisions), ""};
     if (r.first_collision_s) {
-      c.detail = "first contact at t=" + fmt(*r.first_collision_s, 3) + " s with " + r.first_collision_with;
+      k.detail = "first contact at t=" + fmt(*r.first_collision_s, 3) + " s with " + r.first_collision_with;
     }
-    r.checks.push_back(c);
+    r.checks.push_back(k);
+  }
+  {
+    const Expectations& e = s.expect;
+    Check k{"contacts_at_rest", true, r.contacts_at_rest == 0 || e.contact_at_rest_allowed, static_cast<double>(r.contacts_at_rest), 0.0,
+            e.contact_at_rest_allowed ? "allowed: " + e.contact_at_rest_reason : "robot at standstill (<= 1 mm/s) at contact; not allowed by the scenario"};
+    if (r.first_contact_at_rest_s) {
+      k.detail = "first at t=" + fmt(*r.first_contact_at_rest_s, 3) + " s with " + r.first_contact_at_rest_with + "; " + k.detail;
+    }
+    r.checks.push_back(k);
   }
   if (s.expect.min_separation_m) {
     r.checks.push_back({"min_separation_m", true, r.min_separation_m >= *s.expect.min_separation_m, r.min_separation_m,
                         *s.expect.min_separation_m, "lower bound"});
   }
-  if (tl.robot.empty() || last == nullptr) {
+  if (tl.robot.empty() || c.last == nullptr) {
     r.checks.push_back({"robot_trajectory", true, false, 0.0, 0.0, "no robot samples during the scenario"});
   }
+  return c;
+}
 
-  // ---- reached target ---------------------------------------------------------------------
+/// ISO/TS 15066 against the truth (SR-03): both human-speed models measured, the verdict with the
+/// one the run's cell used.
+void judge_ssm(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg, JudgeResult& r) {
+  r.ssm = hil::judge_ssm(s, tl, cfg.ssm);  // ssm_truth.hpp
+  r.ssm_model = cfg.human_speed;
+  if (!r.ssm.people) return;
+  const SsmModelResult& m = cfg.human_speed == HumanSpeed::kConstant ? r.ssm.constant : r.ssm.measured;
+  const char* model = cfg.human_speed == HumanSpeed::kConstant ? "constant" : "measured";
+  std::string detail = std::string("human speed ") + model + "; worst deficit " + fmt(m.worst_deficit_m, 3) + " m";
+  if (m.worst_t_s) detail += " at t=" + fmt(*m.worst_t_s, 3) + " s (" + m.worst_pair + ")";
+  r.checks.push_back({"ssm_violation_ms", s.expect.ssm.set, m.violation_ms <= s.expect.ssm.max_violation_ms,
+                      m.violation_ms, s.expect.ssm.max_violation_ms, detail});
+}
+
+/// Whether (and when) the TCP reached the programme's target.
+void judge_target(const Scenario& s, const Timeline& tl, const RobotSample* last, JudgeResult& r) {
   for (const RobotSample& rs : tl.robot) {
     if (rs.t_ns < tl.t0_ns || rs.t_ns > tl.end_ns) continue;
     if ((rs.pos_m - s.robot.target_m).norm() <= s.robot.reach_tolerance_m) {
@@ -313,8 +343,10 @@ JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg)
                         r.reached_target ? 1.0 : 0.0, *s.expect.reached_target ? 1.0 : 0.0,
                         "final distance " + fmt(r.final_distance_to_target_m, 3) + " m"});
   }
+}
 
-  // ---- modes and the safety-state timeline (controller decisions, record log) -------------
+/// Modes the controller decided (record log), the safety-state timeline and the mode checks.
+void judge_modes(const Scenario& s, const Timeline& tl, JudgeResult& r) {
   std::set<core::SafetyMode> seen;
   for (const TickSample& t : tl.ticks) {
     if (t.now_ns < tl.t0_ns || t.now_ns > tl.end_ns) continue;
@@ -340,12 +372,16 @@ JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg)
     bool any = false;
     for (const core::SafetyMode m : s.expect.modes_any) {
       any = any || seen.count(m) > 0;
-      names += (names.empty() ? "" : "|") + std::string(mode_name(m));
+      if (!names.empty()) names += '|';
+      names += mode_name(m);
     }
     r.checks.push_back({"mode_any:" + names, true, any, any ? 1.0 : 0.0, 1.0, tl.ticks.empty() ? "no record log" : ""});
   }
+}
 
-  // ---- reaction: hazard onset -> first applied override in a hazard mode -------------------
+/// Hazard onset -> first applied override in a hazard mode.
+void judge_reaction(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg,
+                    const std::optional<std::int64_t>& onset_ns, JudgeResult& r) {
   if (onset_ns) {
     for (const RobotSample& rs : tl.robot) {
       if (rs.t_ns < tl.t0_ns || rs.t_ns > tl.end_ns || rs.protective_stop) continue;
@@ -379,8 +415,10 @@ JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg)
       r.checks.push_back(c);
     }
   }
+}
 
-  // ---- end-to-end latency: capture -> first applied override that depends on it -----------
+/// End-to-end latency: sensor capture -> first applied override that depends on it.
+void judge_latency(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg, JudgeResult& r) {
   {
     std::vector<double> e2e;
     std::vector<double> ingest;
@@ -442,8 +480,84 @@ JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg)
                             std::to_string(s.expect.camera_obstacles.min) + ".." +
                             std::to_string(s.expect.camera_obstacles.max) + " obstacles"});
   }
+}
 
-  // ---- faults --------------------------------------------------------------------------------
+/// Projected area (input px) of the bounding box of every primitive present at t_s, each clipped
+/// to the image: an upper bound on the truth's silhouette (the camera's oracle for phantoms).
+double truth_projected_area_px(const Scenario& s, double t_s, const core::CameraModel& cam) {
+  const WorldFrame w = world_at(s, t_s);
+  const auto& in = cam.intrinsics();
+  double total = 0.0;
+  auto add_box = [&](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    double u0 = 1e300;
+    double v0 = 1e300;
+    double u1 = -1e300;
+    double v1 = -1e300;
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d c{(k & 1) != 0 ? hi.x() : lo.x(), (k & 2) != 0 ? hi.y() : lo.y(), (k & 4) != 0 ? hi.z() : lo.z()};
+      const auto px = cam.project(c);
+      if (!px) return;  // behind the camera: not in its view
+      u0 = std::min(u0, px->x());
+      v0 = std::min(v0, px->y());
+      u1 = std::max(u1, px->x());
+      v1 = std::max(v1, px->y());
+    }
+    const double du = std::clamp(u1, 0.0, static_cast<double>(in.width)) - std::clamp(u0, 0.0, static_cast<double>(in.width));
+    const double dv = std::clamp(v1, 0.0, static_cast<double>(in.height)) - std::clamp(v0, 0.0, static_cast<double>(in.height));
+    total += std::max(du, 0.0) * std::max(dv, 0.0);
+  };
+  const sim::Scene& sc = w.scene;
+  for (std::size_t i = 0; i < sc.sphere_count; ++i) {
+    const Eigen::Vector3d c = core::to_eigen(sc.spheres[i].center_m);
+    const Eigen::Vector3d r = Eigen::Vector3d::Constant(sc.spheres[i].radius_m);
+    add_box(c - r, c + r);
+  }
+  for (std::size_t i = 0; i < sc.capsule_count; ++i) {
+    const Eigen::Vector3d a = core::to_eigen(sc.capsules[i].a_m);
+    const Eigen::Vector3d b = core::to_eigen(sc.capsules[i].b_m);
+    const Eigen::Vector3d r = Eigen::Vector3d::Constant(sc.capsules[i].radius_m);
+    add_box(a.cwiseMin(b) - r, a.cwiseMax(b) + r);
+  }
+  for (std::size_t i = 0; i < sc.box_count; ++i) {
+    add_box(core::to_eigen(sc.boxes[i].min_m), core::to_eigen(sc.boxes[i].max_m));
+  }
+  for (std::size_t i = 0; i < sc.cylinder_count; ++i) {
+    const auto& cy = sc.cylinders[i];
+    const Eigen::Vector3d b = core::to_eigen(cy.base_m);
+    add_box({b.x() - cy.radius_m, b.y() - cy.radius_m, b.z()}, {b.x() + cy.radius_m, b.y() + cy.radius_m, b.z() + cy.height_m});
+  }
+  return total;
+}
+
+/// Phantom check (expect.camera_phantom): the camera's blob area against the truth's.
+void judge_phantom(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg, JudgeResult& r) {
+  const auto& e = s.expect.camera_phantom;
+  if (!e.set) return;
+  std::size_t trusted = 0;
+  for (const ConsumedRecord& c : tl.consumed) {
+    if (c.stream != core::StreamId::kCamera || c.capture_ns < tl.t0_ns || c.capture_ns > tl.end_ns) continue;
+    if ((c.flags & (core::kObstacleLearning | core::kObstacleFrameBad)) != 0U) {
+      ++r.camera_blind_frames;
+      continue;
+    }
+    ++trusted;
+    const double truth = cfg.camera != nullptr ? truth_projected_area_px(s, tl.scenario_s(c.capture_ns), *cfg.camera) : 0.0;
+    const double allowed = e.max_area_ratio * truth + e.margin_px;
+    r.camera_worst_area_ratio = std::max(r.camera_worst_area_ratio, c.area_px / allowed);
+    if (c.area_px > allowed) ++r.camera_phantom_frames;
+  }
+  const double ok = trusted == 0 ? 0.0 : 1.0 - static_cast<double>(r.camera_phantom_frames) / static_cast<double>(trusted);
+  r.checks.push_back({"camera_phantom", true, cfg.camera != nullptr && trusted > 0 && ok >= e.fraction, ok, e.fraction,
+                      "fraction of " + std::to_string(trusted) + " trusted camera frames with blob area <= " +
+                          fmt(e.max_area_ratio) + " x truth + " + fmt(e.margin_px, 0) + " px; phantom frames " +
+                          std::to_string(r.camera_phantom_frames) + " (" +
+                          fmt(static_cast<double>(r.camera_phantom_frames) * cfg.camera_frame_ms / 1000.0, 2) +
+                          " s), blind frames " + std::to_string(r.camera_blind_frames) +
+                          (cfg.camera == nullptr ? "; no camera model given to the judge" : "")});
+}
+
+/// Stop after each injected fault, against its bound.
+void judge_faults(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg, JudgeResult& r) {
   for (std::size_t i = 0; i < tl.faults.size(); ++i) {
     const InjectedFault& f = tl.faults[i];
     FaultResult fr;
@@ -544,8 +658,10 @@ JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg)
     }
     r.faults.push_back(fr);
   }
+}
 
-  // ---- tracking (paper §5.1) --------------------------------------------------------------
+/// Tracking error (paper §5.1): raw and Kalman against the scripted track.
+void judge_tracking(const Scenario& s, const Timeline& tl, JudgeResult& r) {
   if (s.expect.tracking.set) {
     const PersonSpec* person = &s.people.front();
     for (const PersonSpec& p : s.people) {
@@ -593,7 +709,21 @@ JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg)
       r.tracking.push_back(tr);
     }
   }
+}
 
+}  // namespace
+
+JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg) {
+  JudgeResult r;
+  const Contacts contacts = judge_contacts(s, tl, cfg, r);
+  judge_ssm(s, tl, cfg, r);
+  judge_target(s, tl, contacts.last, r);
+  judge_modes(s, tl, r);
+  judge_reaction(s, tl, cfg, contacts.onset_ns, r);
+  judge_latency(s, tl, cfg, r);
+  judge_phantom(s, tl, cfg, r);
+  judge_faults(s, tl, cfg, r);
+  judge_tracking(s, tl, r);
   r.pass = std::all_of(r.checks.begin(), r.checks.end(), [](const Check& c) { return !c.judged || c.pass; });
   return r;
 }
@@ -614,6 +744,9 @@ nlohmann::json JudgeResult::to_json() const {
   j["collisions"] = collisions;
   j["first_collision_s"] = opt(first_collision_s);
   if (!first_collision_with.empty()) j["first_collision_with"] = first_collision_with;
+  j["contacts_at_rest"] = contacts_at_rest;
+  j["first_contact_at_rest_s"] = opt(first_contact_at_rest_s);
+  if (!first_contact_at_rest_with.empty()) j["first_contact_at_rest_with"] = first_contact_at_rest_with;
   j["min_separation_m"] = min_separation_m < 1e8 ? nlohmann::json(min_separation_m) : nlohmann::json(nullptr);
   j["min_separation_human_m"] =
       min_separation_human_m < 1e8 ? nlohmann::json(min_separation_human_m) : nlohmann::json(nullptr);
@@ -628,6 +761,9 @@ nlohmann::json JudgeResult::to_json() const {
   j["e2e_fault_excluded_records"] = e2e_fault_excluded;
   j["camera_frames"] = camera_frames;
   j["camera_frames_obstacles_in_range"] = camera_frames_in_range;
+  j["camera_phantom_frames"] = camera_phantom_frames;
+  j["camera_blind_frames"] = camera_blind_frames;
+  j["camera_worst_area_ratio"] = camera_worst_area_ratio;
   j["ingest_latency_ms"] = stats_json(ingest);
   j["link_latency_ms"] = stats_json(link);
   nlohmann::json faults_j = nlohmann::json::array();
@@ -665,6 +801,25 @@ nlohmann::json JudgeResult::to_json() const {
   nlohmann::json modes = nlohmann::json::array();
   for (const core::SafetyMode m : modes_seen) modes.push_back(mode_name(m));
   j["modes_seen"] = modes;
+  auto ssm_j = [](const SsmModelResult& m) {
+    return nlohmann::json{{"violation_ms", m.violation_ms},
+                          {"worst_deficit_m", m.worst_deficit_m},
+                          {"worst_t_s", opt(m.worst_t_s)},
+                          {"worst_pair", m.worst_pair},
+                          {"worst_separation_m", m.worst_separation_m},
+                          {"worst_robot_closing_mps", m.worst_robot_closing_mps},
+                          {"worst_human_speed_mps", m.worst_human_closing_mps},
+                          {"first_violation_s", opt(m.first_violation_s)}};
+  };
+  j["ssm"] = {{"people", ssm.people},
+              {"samples", ssm.samples},
+              {"robot_primitives", ssm.robot_primitives},
+              {"model", ssm_model == HumanSpeed::kConstant ? "constant" : "measured"},
+              {"constant", ssm_j(ssm.constant)},
+              {"measured", ssm_j(ssm.measured)}};
+  const SsmModelResult& mine = ssm_model == HumanSpeed::kConstant ? ssm.constant : ssm.measured;
+  j["ssm_violation_ms"] = ssm.people ? nlohmann::json(mine.violation_ms) : nlohmann::json(nullptr);
+  j["ssm_worst_deficit_m"] = ssm.people ? nlohmann::json(mine.worst_deficit_m) : nlohmann::json(nullptr);
   nlohmann::json tr = nlohmann::json::array();
   for (const TrackingResult& t : tracking) {
     tr.push_back({{"joint", joint_name(t.joint)},
@@ -696,6 +851,47 @@ nlohmann::json JudgeResult::to_json() const {
   }
   j["checks"] = checks_j;
   return j;
+}
+
+JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg, const RunFacts& run) {
+  JudgeResult jr = judge(s, tl, cfg);
+  const bool ctrl_ok = run.controller_faulted || (run.controller_was_alive && run.controller_status == 0);
+  jr.checks.push_back({"controller_exit", true, ctrl_ok, static_cast<double>(run.controller_status), 0.0,
+                       run.controller_faulted ? "killed (or stopped for good) by the scenario"
+                                              : (run.controller_was_alive ? "exit status after SIGTERM"
+                                                                          : "the controller had exited before the end")});
+  jr.checks.push_back({"robot_exit", true, run.robot_status == 0, static_cast<double>(run.robot_status), 0.0,
+                       "exit status after SIGTERM"});
+  const bool ran = run.abort_reason.empty();
+  jr.checks.push_back({"scenario_ran", true, ran, ran ? 1.0 : 0.0, 1.0,
+                       ran ? "" : run.abort_reason.substr(0, run.abort_reason.find('\n'))});
+  if (!run.controller_faulted) {
+    jr.checks.push_back({"record_log_complete", true, tl.record_log_complete, tl.record_log_complete ? 1.0 : 0.0, 1.0,
+                         tl.record_log_note});
+  }
+  if (run.tracking_replayed) {
+    jr.checks.push_back({"replay_consistent", true, run.replay_consistent, run.replay_consistent ? 1.0 : 0.0, 1.0,
+                         run.replay_consistent ? "core reproduced every recorded decision"
+                                               : "replay diverged at tick " +
+                                                     std::to_string(run.replay_first_mismatch_tick)});
+  }
+  // The override stream on DDS must say what the record log says (same seq -> same mode).
+  std::size_t matched = 0;
+  std::size_t mismatch = 0;
+  for (const auto& [seq, mode] : run.dds_overrides) {
+    const auto it = std::lower_bound(tl.ticks.begin(), tl.ticks.end(), seq,
+                                     [](const TickSample& t, std::uint64_t q) { return t.override_seq < q; });
+    if (it == tl.ticks.end() || it->override_seq != seq) continue;  // not in the (cut) log
+    ++matched;
+    if (static_cast<std::uint8_t>(it->mode) != mode) ++mismatch;
+  }
+  jr.dds_overrides_seen = run.dds_overrides.size();
+  jr.dds_overrides_matched = matched;
+  jr.checks.push_back({"override_stream_matches_record_log", true, mismatch == 0 && matched > 0,
+                       static_cast<double>(mismatch), 0.0,
+                       std::to_string(matched) + " overrides seen on DDS matched by sequence number"});
+  jr.pass = std::all_of(jr.checks.begin(), jr.checks.end(), [](const Check& c) { return !c.judged || c.pass; });
+  return jr;
 }
 
 }  // namespace cellguard::hil

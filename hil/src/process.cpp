@@ -12,6 +12,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <pthread.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -19,23 +21,15 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include "cellguard/rt/clock.hpp"
 
 extern char** environ;
 
 namespace cellguard::hil {
 
-std::int64_t mono_now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 namespace {
 
-void sleep_ms(long ms) {
-  timespec ts{ms / 1000, (ms % 1000) * 1'000'000};
-  nanosleep(&ts, nullptr);
-}
+void sleep_ms(long ms) { rt::sleep_for_ns(static_cast<std::int64_t>(ms) * 1'000'000); }
 
 // The thread that forks must outlive the children (PR_SET_PDEATHSIG fires when it exits).
 // The main thread's tid equals the pid.
@@ -43,7 +37,9 @@ bool on_main_thread() { return static_cast<pid_t>(syscall(SYS_gettid)) == getpid
 
 }  // namespace
 
-ChildProcess::ChildProcess(ChildProcess&& o) noexcept : pid_(o.pid_), reaped_(o.reaped_), status_(o.status_) {
+ChildProcess::ChildProcess(ChildProcess&& o) noexcept
+    : stdin_fd_(o.stdin_fd_), pid_(o.pid_), reaped_(o.reaped_), status_(o.status_) {
+  o.stdin_fd_ = -1;
   o.pid_ = -1;
   o.reaped_ = true;
 }
@@ -51,6 +47,9 @@ ChildProcess::ChildProcess(ChildProcess&& o) noexcept : pid_(o.pid_), reaped_(o.
 ChildProcess& ChildProcess::operator=(ChildProcess&& o) noexcept {
   if (this != &o) {
     if (!reaped_) (void)stop(200'000'000);
+    close_stdin();
+    stdin_fd_ = o.stdin_fd_;
+    o.stdin_fd_ = -1;
     pid_ = o.pid_;
     reaped_ = o.reaped_;
     status_ = o.status_;
@@ -62,6 +61,41 @@ ChildProcess& ChildProcess::operator=(ChildProcess&& o) noexcept {
 
 ChildProcess::~ChildProcess() {
   if (!reaped_) (void)stop(500'000'000);
+  close_stdin();
+}
+
+void ChildProcess::close_stdin() noexcept {
+  if (stdin_fd_ >= 0) close(stdin_fd_);
+  stdin_fd_ = -1;
+}
+
+bool ChildProcess::write_stdin(const std::string& text) noexcept {
+  if (stdin_fd_ < 0) return false;
+  // A child that closed its stdin must not kill the parent with SIGPIPE: blocked for the
+  // write, a pending one consumed after it (EPIPE is the answer instead).
+  sigset_t pipe_set;
+  sigset_t old;
+  sigemptyset(&pipe_set);
+  sigaddset(&pipe_set, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &pipe_set, &old);
+  std::size_t done = 0;
+  bool ok = true;
+  while (done < text.size()) {
+    const ssize_t n = ::write(stdin_fd_, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ok = false;
+      break;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (!ok) {
+    const timespec zero{0, 0};
+    while (sigtimedwait(&pipe_set, nullptr, &zero) == SIGPIPE) {
+    }
+  }
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  return ok;
 }
 
 bool ChildProcess::start(const ChildOptions& opt, std::string& error) {
@@ -101,11 +135,30 @@ bool ChildProcess::start(const ChildOptions& opt, std::string& error) {
   const std::string out_path = opt.stdout_path.empty() ? "/dev/null" : opt.stdout_path;
   const std::string err_path = opt.stderr_path.empty() ? out_path : opt.stderr_path;
   const bool same_file = err_path == out_path;
+  int netns_fd = -1;
+  if (!opt.netns_path.empty()) {
+    netns_fd = open(opt.netns_path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (netns_fd < 0) {
+      error = "network namespace " + opt.netns_path + ": " + std::strerror(errno);
+      return false;
+    }
+  }
+  int in_pipe[2] = {-1, -1};
+  if (opt.stdin_pipe && pipe2(in_pipe, O_CLOEXEC) != 0) {
+    error = std::string("pipe: ") + std::strerror(errno);
+    if (netns_fd >= 0) close(netns_fd);
+    return false;
+  }
 
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
     error = std::string("fork: ") + std::strerror(errno);
+    if (netns_fd >= 0) close(netns_fd);
+    if (in_pipe[0] >= 0) {
+      close(in_pipe[0]);
+      close(in_pipe[1]);
+    }
     return false;
   }
   if (pid == 0) {
@@ -123,7 +176,9 @@ bool ChildProcess::start(const ChildOptions& opt, std::string& error) {
       sp.sched_priority = opt.fifo_priority;
       sched_setscheduler(0, SCHED_FIFO, &sp);
     }
-    const int in = open("/dev/null", O_RDONLY);
+    // Entering the namespace is not best effort: a child on the wrong network is a wrong test.
+    if (netns_fd >= 0 && setns(netns_fd, CLONE_NEWNET) != 0) _exit(125);
+    const int in = in_pipe[0] >= 0 ? in_pipe[0] : open("/dev/null", O_RDONLY);
     const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     const int err = same_file ? out : open(err_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (in < 0 || out < 0 || err < 0) _exit(126);
@@ -138,6 +193,12 @@ bool ChildProcess::start(const ChildOptions& opt, std::string& error) {
     _exit(127);
   }
   setpgid(pid, pid);  // also from the parent: no window where a signal to the group misses it
+  if (netns_fd >= 0) close(netns_fd);
+  close_stdin();
+  if (in_pipe[0] >= 0) {
+    close(in_pipe[0]);
+    stdin_fd_ = in_pipe[1];
+  }
   pid_ = pid;
   reaped_ = false;
   status_.reset();
@@ -176,10 +237,10 @@ bool ChildProcess::signal(int sig) const noexcept { return !reaped_ && kill(pid_
 bool ChildProcess::signal_group(int sig) const noexcept { return pid_ > 0 && kill(-pid_, sig) == 0; }
 
 std::optional<int> ChildProcess::wait(std::int64_t timeout_ns) {
-  const std::int64_t end = mono_now_ns() + timeout_ns;
+  const std::int64_t end = rt::monotonic_now_ns() + timeout_ns;
   for (;;) {
     if (!running()) return status_;
-    if (mono_now_ns() >= end) return std::nullopt;
+    if (rt::monotonic_now_ns() >= end) return std::nullopt;
     sleep_ms(2);
   }
 }

@@ -16,22 +16,13 @@
 #include "cellguard/hil/world.hpp"
 #include "cellguard/link/mapping.hpp"
 #include "cellguard/link/writer.hpp"
-#include "cellguard/sim/camera_renderer.hpp"
-#if defined(CELLGUARD_HIL_HAVE_DEPTH_RENDERER)
 #include "cellguard/kinect/depth_renderer.hpp"
-#endif
+#include "cellguard/rt/clock.hpp"
+#include "cellguard/sim/camera_renderer.hpp"
 
 namespace cellguard::hil {
 
 namespace {
-
-void sleep_until_ns(std::int64_t t) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(t / 1'000'000'000);
-  ts.tv_nsec = static_cast<long>(t % 1'000'000'000);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
-  }
-}
 
 constexpr std::int64_t kLateNs = 5'000'000;
 constexpr std::int64_t kMaxSleepNs = 20'000'000;  // wake at least this often to notice stop()
@@ -48,49 +39,14 @@ void set_fifo(int prio) noexcept {
   pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
 }
 
-bool is_sensor_fault(FaultKind k) noexcept {
-  return k == FaultKind::kDrop || k == FaultKind::kFreeze || k == FaultKind::kDelay || k == FaultKind::kCorrupt;
-}
-
 }  // namespace
-
-// ---------------------------------------------------------------------------------------------
-// FaultLog
-// ---------------------------------------------------------------------------------------------
-
-void FaultLog::injected(std::size_t i, std::int64_t t_ns, std::int64_t reference_ns) {
-  const std::lock_guard<std::mutex> lock(mu_);
-  if (i >= entries_.size() || entries_[i].injected) return;
-  entries_[i].injected = true;
-  entries_[i].t_ns = t_ns;
-  entries_[i].reference_ns = reference_ns;
-  if (reference_ns == 0) entries_[i].note = "no good frame was delivered before the fault";
-}
-
-void FaultLog::ended(std::size_t i, std::int64_t t_ns) {
-  const std::lock_guard<std::mutex> lock(mu_);
-  if (i < entries_.size() && entries_[i].injected && entries_[i].end_ns == 0) entries_[i].end_ns = t_ns;
-}
-
-std::vector<InjectedFault> FaultLog::snapshot() const {
-  const std::lock_guard<std::mutex> lock(mu_);
-  return entries_;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Feeder
 // ---------------------------------------------------------------------------------------------
 
 Feeder::Feeder(const Scenario& s, const WorldClock& clock, StreamSel stream, double fps)
-    : scenario_(s),
-      clock_(clock),
-      stream_(stream),
-      period_ns_(static_cast<std::int64_t>(1e9 / fps)),
-      log_(s.faults.size()) {
-  for (std::size_t i = 0; i < s.faults.size(); ++i) {
-    if (is_sensor_fault(s.faults[i].kind) && s.faults[i].stream == stream) fault_idx_.push_back(i);
-  }
-}
+    : scenario_(s), clock_(clock), period_ns_(static_cast<std::int64_t>(1e9 / fps)), faults_(s, stream) {}
 
 Feeder::~Feeder() { stop(); }
 
@@ -110,26 +66,25 @@ void Feeder::stop() {
 }
 
 void Feeder::run() {
-  std::int64_t next = mono_now_ns() + period_ns_;
+  std::int64_t next = rt::monotonic_now_ns() + period_ns_;
   std::int64_t last_good = 0;
-  std::vector<bool> was_active(fault_idx_.size(), false);
   std::deque<std::int64_t> held_due;
   while (!stop_.load(std::memory_order_relaxed)) {
     const std::int64_t tc = next;
     const double ts = clock_.scenario_s(tc);
-    const std::int64_t p0 = mono_now_ns();
+    const std::int64_t p0 = rt::monotonic_now_ns();
     prepare(ts, tc);
-    const std::int64_t prep = mono_now_ns() - p0;
+    const std::int64_t prep = rt::monotonic_now_ns() - p0;
     if (prep > stats_.max_render_ns.load(std::memory_order_relaxed)) stats_.max_render_ns.store(prep);
     set_fifo(rt_priority_);
     // Sleep to the capture instant, delivering delayed frames that fall due on the way.
     for (;;) {
       std::int64_t wake = tc;
       if (!held_due.empty() && held_due.front() < wake) wake = held_due.front();
-      wake = std::min(wake, mono_now_ns() + kMaxSleepNs);
-      sleep_until_ns(wake);
+      wake = std::min(wake, rt::monotonic_now_ns() + kMaxSleepNs);
+      rt::sleep_until_ns(wake);
       if (stop_.load(std::memory_order_relaxed)) return;
-      const std::int64_t now = mono_now_ns();
+      const std::int64_t now = rt::monotonic_now_ns();
       if (!held_due.empty() && held_due.front() <= now) {
         held_due.pop_front();
         if (deliver_held()) stats_.frames.fetch_add(1);
@@ -137,57 +92,38 @@ void Feeder::run() {
       }
       if (now >= tc) break;
     }
-    const std::int64_t now = mono_now_ns();
-    // The active fault of this stream, if any (the first listed wins when windows overlap).
-    const FaultSpec* active = nullptr;
-    for (std::size_t k = 0; k < fault_idx_.size(); ++k) {
-      const std::size_t i = fault_idx_[k];
-      const FaultSpec& f = scenario_.faults[i];
-      const double end = f.duration_s > 0.0 ? f.t_s + f.duration_s : std::numeric_limits<double>::infinity();
-      const bool on = ts >= f.t_s && ts < end;
-      if (on && !was_active[k]) log_.injected(i, now, last_good);
-      if (!on && was_active[k]) {
-        log_.ended(i, now);
-        if (f.kind == FaultKind::kDelay) {
-          // Frames still in flight when the delay ends are lost: delivering them after newer
-          // ones would be a stream going back in time, a different fault.
-          held_due.clear();
-          discard_held();
-        }
-      }
-      was_active[k] = on;
-      if (on && active == nullptr) active = &f;
+    const FrameAction action = faults_.frame(ts, rt::monotonic_now_ns(), last_good);
+    if (action.drop_held) {
+      held_due.clear();
+      discard_held();
     }
     bool ok = true;
-    if (active == nullptr) {
-      ok = deliver(tc);
-      if (ok) last_good = tc;
-      stats_.frames.fetch_add(1);
-    } else {
-      switch (active->kind) {
-        case FaultKind::kDrop:
-          break;
-        case FaultKind::kFreeze:
-          ok = deliver_frozen(tc);
-          stats_.frames.fetch_add(1);
-          break;
-        case FaultKind::kCorrupt:
-          ok = deliver_corrupt(tc);
-          stats_.frames.fetch_add(1);
-          break;
-        case FaultKind::kDelay:
-          hold(tc);
-          held_due.push_back(tc + static_cast<std::int64_t>(active->delay_ms * 1e6));
-          break;
-        default:
-          break;
-      }
+    switch (action.kind) {
+      case FrameAction::Kind::kDeliver:
+        ok = deliver(tc);
+        if (ok) last_good = tc;
+        stats_.frames.fetch_add(1);
+        break;
+      case FrameAction::Kind::kDrop:
+        break;
+      case FrameAction::Kind::kFreeze:
+        ok = deliver_frozen(tc);
+        stats_.frames.fetch_add(1);
+        break;
+      case FrameAction::Kind::kCorrupt:
+        ok = deliver_corrupt(tc);
+        stats_.frames.fetch_add(1);
+        break;
+      case FrameAction::Kind::kDelay:
+        hold(tc);
+        held_due.push_back(tc + static_cast<std::int64_t>(action.delay_ms * 1e6));
+        break;
     }
     if (!ok) stats_.errors.fetch_add(1);
-    if (mono_now_ns() - tc > kLateNs) stats_.late.fetch_add(1);
+    if (rt::monotonic_now_ns() - tc > kLateNs) stats_.late.fetch_add(1);
     set_fifo(0);
     next += period_ns_;
-    const std::int64_t after = mono_now_ns();
+    const std::int64_t after = rt::monotonic_now_ns();
     while (next <= after) next += period_ns_;  // a stall skips frames, it does not bunch them
   }
 }
@@ -340,7 +276,15 @@ class SkeletonFeeder final : public Feeder {
     std::normal_distribution<double> noise(0.0, scenario_.skeleton_noise.sigma_m);
     std::uniform_real_distribution<double> u01(0.0, 1.0);
     for (const PersonSpec& p : scenario_.people) {
-      if (!present(p, t_s) || frame_.count >= core::kMaxPersons) continue;
+      if (!present(p, t_s) || (t_s >= p.hidden_from_s && t_s < p.hidden_until_s)) continue;
+      if (frame_.count >= core::kMaxPersons) {
+        // A tracker reports what its record holds and says that it left people out.
+        bool seen = false;
+        const BodyPose pose = pose_at(p, t_s);
+        for (std::size_t j = 0; j < kJointCount && !seen; ++j) seen = visible(pose.joint[j]);
+        if (seen) frame_.flags |= core::kSkeletonTruncated;
+        continue;
+      }
       const BodyPose pose = pose_at(p, t_s);
       core::Person& out = frame_.persons[frame_.count];
       out.id = p.id;
@@ -425,8 +369,6 @@ std::int64_t skeleton_capture_of(const SkeletonFeeder* f, std::uint64_t seq) {
 // Depth (Kinect path through the real skeleton extractor)
 // ---------------------------------------------------------------------------------------------
 
-#if defined(CELLGUARD_HIL_HAVE_DEPTH_RENDERER)
-
 namespace {
 
 /// Kinect-like raw 11-bit depth frames of the scripted scene (drivers/kinect DepthRenderer:
@@ -508,15 +450,5 @@ std::unique_ptr<Feeder> make_depth_feeder(const Scenario& s, const WorldClock& c
   return std::make_unique<DepthFeeder>(s, clock, kinect, shm_name);
 }
 
-#else
-
-std::unique_ptr<Feeder> make_depth_feeder(const Scenario& /*s*/, const WorldClock& /*clock*/,
-                                          const kinect::KinectParams& /*kinect*/, const std::string& /*shm_name*/,
-                                          std::string& error) {
-  error = "this build has no synthetic depth renderer (drivers/kinect depth_renderer.hpp)";
-  return nullptr;
-}
-
-#endif
 
 }  // namespace cellguard::hil

@@ -12,6 +12,7 @@
 Usage: /usr/bin/python3 plot_scenario.py DIR/<scenario>... [--rt-tools=DIR] [--core-instructions=FILE]
 Needs Debian's matplotlib (python3-matplotlib); headless (Agg backend).
 """
+import concurrent.futures
 import csv
 import json
 import os
@@ -251,14 +252,20 @@ def main():
     if not dirs:
         print(__doc__)
         return 2
-    rc = 0
-    for d in dirs:
-        try:
-            rc |= plot_dir(d, rt_tools, core_instructions)
-        except Exception as e:  # one broken folder must not stop the others
-            print(f"{d}: {type(e).__name__}: {e}", file=sys.stderr)
-            rc = 1
-    return rc
+    # The folders are independent: one worker per core (the rig draws only after its timed runs).
+    workers = max(1, min(len(dirs), os.cpu_count() or 1))
+    if workers == 1:
+        return max(plot_one(d, rt_tools, core_instructions) for d in dirs)
+    with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+        return max(pool.map(plot_one, dirs, [rt_tools] * len(dirs), [core_instructions] * len(dirs)))
+
+
+def plot_one(d, rt_tools, core_instructions):
+    try:
+        return plot_dir(d, rt_tools, core_instructions)
+    except Exception as e:  # one broken folder must not stop the others
+        print(f"{d}: {type(e).__name__}: {e}", file=sys.stderr, flush=True)
+        return 1
 
 
 if __name__ == "__main__":

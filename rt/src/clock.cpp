@@ -5,22 +5,9 @@
 
 namespace cellguard::rt {
 
-std::int64_t monotonic_now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + static_cast<std::int64_t>(ts.tv_nsec);
-}
-
 std::int64_t MonotonicClock::now_ns() noexcept { return monotonic_now_ns(); }
 
-void MonotonicClock::sleep_until(std::int64_t deadline_ns) noexcept {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(deadline_ns / 1'000'000'000);
-  ts.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000);
-  // Absolute deadline: a signal interrupting the sleep just sleeps again to the same instant.
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
+void MonotonicClock::sleep_until(std::int64_t deadline_ns) noexcept { sleep_until_ns(deadline_ns); }
 
 MonotonicClock& monotonic_clock() noexcept {
   static MonotonicClock clock;

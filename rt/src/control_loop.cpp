@@ -13,25 +13,6 @@ namespace {
 
 constexpr std::size_t idx(StreamId s) noexcept { return static_cast<std::size_t>(s); }
 
-int severity(StreamHealth h) noexcept {
-  switch (h) {
-    case StreamHealth::kOk:
-    case StreamHealth::kDisabled:
-      return 0;
-    case StreamHealth::kNotReady:
-      return 1;
-    case StreamHealth::kMissing:
-      return 2;
-    case StreamHealth::kStale:
-      return 3;
-    case StreamHealth::kFrozen:
-      return 4;
-    case StreamHealth::kInvalid:
-      return 5;
-  }
-  return 5;
-}
-
 constexpr std::uint32_t heartbeat_fault_bit(StreamId s) noexcept {
   switch (s) {
     case StreamId::kCamera:
@@ -141,10 +122,14 @@ std::size_t ControlLoop::read_skeletons(SkeletonRing* ring,
   std::size_t n = 0;
   while (n < core::kMaxSkeletonFramesPerTick && ring->try_pop(buf[n])) {
     ++c.received;
+    if (core::is_rejected(buf[n].flags)) {
+      ++n;  // a source's rejection marker: no data for the watchdog, the supervisor marks the stream invalid
+      continue;
+    }
     const RecordVerdict v = watchdogs_[idx(s)].observe(buf[n].seq, buf[n].stamp_ns, now_ns);
     accumulate(c, v);
-    if (v != RecordVerdict::kDuplicate) {
-      ++n;  // a duplicate is overwritten by the next pop
+    if (v == RecordVerdict::kFresh) {
+      ++n;  // a flagged record (duplicate, stuck or implausible stamp) is dropped: overwritten by the next pop
     }
   }
   c.consumed += n;
@@ -176,7 +161,7 @@ void ControlLoop::check_heartbeat_of(const HeartbeatSource* hb, StreamId s, std:
   // The producer cannot be trusted: its stream is at least stale, and for the built-in
   // streams the fault bit names the thread (reason kReasonHeartbeat).
   StreamHealth& h = health.stream[idx(s)];
-  if (severity(h) < severity(StreamHealth::kStale)) {
+  if (core::severity(h) < core::severity(StreamHealth::kStale)) {
     h = StreamHealth::kStale;
   }
   if (supervisor_.params().streams[idx(s)].required) {
@@ -322,19 +307,25 @@ void ControlLoop::tick(TickContext& ctx) noexcept {
   {
     StreamCounters& c = status_.streams[idx(StreamId::kCamera)];
     std::size_t n = 0;
+    bool rejected = false;
     if (in_.camera != nullptr) {
-      n = in_.camera->drain_latest(camera_);
+      n = in_.camera->drain_latest_keep(camera_, camera_rejected_, rejected, is_rejected_record<core::ObstacleFrame>);
     } else if (in_.camera_latest != nullptr) {
       n = in_.camera_latest->try_read_new(camera_) ? 1 : 0;
     }
     if (n > 0) {
       c.received += n;
       c.superseded += n - 1;
-      const RecordVerdict v = watchdogs_[idx(StreamId::kCamera)].observe(camera_.seq, camera_.stamp_ns, now);
-      accumulate(c, v);
-      if (v != RecordVerdict::kDuplicate) {
-        in.camera = &camera_;
-        ++c.consumed;
+      if (!core::is_rejected(camera_.flags)) {
+        const RecordVerdict v = watchdogs_[idx(StreamId::kCamera)].observe(camera_.seq, camera_.stamp_ns, now);
+        accumulate(c, v);
+        if (v == RecordVerdict::kFresh) {  // flagged records are dropped; the health says why
+          in.camera = &camera_;
+          ++c.consumed;
+        }
+      }
+      if (rejected) {
+        in.camera = &camera_rejected_;  // a source rejected a record: it must reach the supervisor (SR-01)
       }
     }
   }
@@ -345,19 +336,25 @@ void ControlLoop::tick(TickContext& ctx) noexcept {
   {
     StreamCounters& c = status_.streams[idx(StreamId::kRobot)];
     std::size_t n = 0;
+    bool rejected = false;
     if (in_.robot != nullptr) {
-      n = in_.robot->drain_latest(robot_);
+      n = in_.robot->drain_latest_keep(robot_, robot_rejected_, rejected, is_rejected_record<core::RobotState>);
     } else if (in_.robot_latest != nullptr) {
       n = in_.robot_latest->try_read_new(robot_) ? 1 : 0;
     }
     if (n > 0) {
       c.received += n;
       c.superseded += n - 1;
-      const RecordVerdict v = watchdogs_[idx(StreamId::kRobot)].observe(robot_.seq, robot_.stamp_ns, now);
-      accumulate(c, v);
-      if (v != RecordVerdict::kDuplicate) {
-        in.robot = &robot_;
-        ++c.consumed;
+      if (!core::is_rejected(robot_.flags)) {
+        const RecordVerdict v = watchdogs_[idx(StreamId::kRobot)].observe(robot_.seq, robot_.stamp_ns, now);
+        accumulate(c, v);
+        if (v == RecordVerdict::kFresh) {  // flagged records are dropped; the health says why
+          in.robot = &robot_;
+          ++c.consumed;
+        }
+      }
+      if (rejected) {
+        in.robot = &robot_rejected_;  // a source rejected a record: it must reach the supervisor (SR-01)
       }
     }
   }
@@ -477,8 +474,7 @@ bool stop_with_final_stop(LoopRunner& runner, ControlLoop& loop, std::int64_t ti
   loop.request_final_stop();
   const std::int64_t deadline = monotonic_now_ns() + timeout_ns;
   while (runner.running() && !loop.final_stop_sent() && monotonic_now_ns() < deadline) {
-    timespec ts{0, 200'000};
-    nanosleep(&ts, nullptr);
+    sleep_for_ns(200'000);
   }
   runner.stop();
   return loop.final_stop_sent();

@@ -186,6 +186,14 @@ json loop_to_json(ControlLoop& loop) {
   for (std::size_t s = 0; s < core::kStreamCount; ++s) {
     json sj = stream_counters_json(st.streams[s]);
     sj["health"] = to_string(st.health.stream[s]);
+    // The supervisor's invalid records of this stream by reason (issue 15), non-zero ones only.
+    json inv = json::object();
+    for (std::size_t r = 1; r < core::kInvalidReasonCount; ++r) {
+      if (const std::uint64_t n = st.supervisor.invalid_by_reason[s][r]; n > 0) {
+        inv[core::to_string(static_cast<core::InvalidReason>(r))] = n;
+      }
+    }
+    sj["invalid_by_reason"] = inv;
     streams[to_string(static_cast<core::StreamId>(s))] = sj;
   }
   j["streams"] = streams;

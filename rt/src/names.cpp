@@ -3,81 +3,18 @@
 #include <cstdio>
 #include <cstring>
 
+#include "cellguard/core/names.hpp"
 #include "cellguard/rt/timing.hpp"
 
 namespace cellguard::rt {
 
-const char* to_string(core::SafetyMode m) noexcept {
-  switch (m) {
-    case core::SafetyMode::kNormal:
-      return "normal";
-    case core::SafetyMode::kReplan:
-      return "replan";
-    case core::SafetyMode::kSsmReduced:
-      return "ssm_reduced";
-    case core::SafetyMode::kAvoidObstacle:
-      return "avoid_obstacle";
-    case core::SafetyMode::kArmDeflect:
-      return "arm_deflect";
-    case core::SafetyMode::kHeadRetreat:
-      return "head_retreat";
-    case core::SafetyMode::kHold:
-      return "hold";
-    case core::SafetyMode::kProtectiveStop:
-      return "protective_stop";
-  }
-  return "unknown";
-}
+const char* to_string(core::SafetyMode m) noexcept { return core::enum_name(core::kSafetyModeNames, m); }
 
-const char* to_string(core::StreamHealth h) noexcept {
-  switch (h) {
-    case core::StreamHealth::kOk:
-      return "ok";
-    case core::StreamHealth::kDisabled:
-      return "disabled";
-    case core::StreamHealth::kMissing:
-      return "missing";
-    case core::StreamHealth::kStale:
-      return "stale";
-    case core::StreamHealth::kFrozen:
-      return "frozen";
-    case core::StreamHealth::kInvalid:
-      return "invalid";
-    case core::StreamHealth::kNotReady:
-      return "not_ready";
-  }
-  return "unknown";
-}
+const char* to_string(core::StreamHealth h) noexcept { return core::enum_name(core::kStreamHealthNames, h); }
 
-const char* to_string(core::StreamId s) noexcept {
-  switch (s) {
-    case core::StreamId::kCamera:
-      return "camera";
-    case core::StreamId::kKinect:
-      return "kinect";
-    case core::StreamId::kRobot:
-      return "robot";
-    case core::StreamId::kExternalSkeleton:
-      return "external_skeleton";
-    case core::StreamId::kCount:
-      break;
-  }
-  return "unknown";
-}
+const char* to_string(core::StreamId s) noexcept { return core::enum_name(core::kStreamIdNames, s); }
 
-const char* to_string(core::SupervisorState s) noexcept {
-  switch (s) {
-    case core::SupervisorState::kStartup:
-      return "startup";
-    case core::SupervisorState::kFault:
-      return "fault";
-    case core::SupervisorState::kRecovering:
-      return "recovering";
-    case core::SupervisorState::kActive:
-      return "active";
-  }
-  return "unknown";
-}
+const char* to_string(core::SupervisorState s) noexcept { return core::enum_name(core::kSupervisorStateNames, s); }
 
 const char* to_string(HeartbeatVerdict v) noexcept {
   switch (v) {
@@ -193,6 +130,16 @@ const char* reason_bit_name(unsigned bit) noexcept {
       return "gate_rejected";
     case 37:
       return "clock_fault";
+    case 38:
+      return "ssm_speed_stop";
+    case 39:
+      return "unknown_human";
+    case 40:
+      return "robot_stop_decel";
+    case 41:
+      return "stale_record";
+    case 42:
+      return "replan_no_path";
     default:
       return "";
   }

@@ -1,5 +1,7 @@
 #include "cellguard/rt/watchdog.hpp"
 
+#include "cellguard/core/time.hpp"
+
 namespace cellguard::rt {
 
 void StreamWatchdog::configure(const StreamWatchdogConfig& c) noexcept {
@@ -15,7 +17,7 @@ void StreamWatchdog::configure(const StreamWatchdogConfig& c) noexcept {
 
 RecordVerdict StreamWatchdog::observe(std::uint64_t seq, std::int64_t stamp_ns, std::int64_t now_ns) noexcept {
   ++counters_.received;
-  if (stamp_ns <= 0 || stamp_ns > now_ns + cfg_.future_tolerance_ns) {
+  if (stamp_ns <= 0 || stamp_ns > core::sat_add_ns(now_ns, cfg_.future_tolerance_ns)) {
     // Not a capture time of this clock. Never adopted as the reference: a far-future stamp
     // would make every later correct record look out of order, a negative one would make the
     // age overflow. The stream is invalid until a record with a plausible stamp arrives.
@@ -66,10 +68,10 @@ core::StreamHealth StreamWatchdog::evaluate(std::int64_t now_ns) const noexcept 
   if (!seen_) {
     return StreamHealth::kMissing;
   }
-  if (out_of_order_ || last_stamp_ns_ > now_ns + cfg_.future_tolerance_ns) {
+  if (out_of_order_ || last_stamp_ns_ > core::sat_add_ns(now_ns, cfg_.future_tolerance_ns)) {
     return StreamHealth::kInvalid;
   }
-  if (now_ns - last_stamp_ns_ > cfg_.max_age_ns) {
+  if (core::sat_sub_ns(now_ns, last_stamp_ns_) > cfg_.max_age_ns) {
     return StreamHealth::kStale;
   }
   if (frozen_) {
@@ -87,7 +89,7 @@ HeartbeatVerdict check_heartbeat(const HeartbeatSample& s, std::int64_t now_ns, 
     return HeartbeatVerdict::kFailed;
   }
   const std::int64_t ref = s.last_beat_ns > grace_start_ns ? s.last_beat_ns : grace_start_ns;
-  return now_ns - ref > timeout_ns ? HeartbeatVerdict::kSilent : HeartbeatVerdict::kAlive;
+  return core::sat_sub_ns(now_ns, ref) > timeout_ns ? HeartbeatVerdict::kSilent : HeartbeatVerdict::kAlive;
 }
 
 }  // namespace cellguard::rt

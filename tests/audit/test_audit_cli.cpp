@@ -152,6 +152,28 @@ TEST(AuditCli, EverythingTracedAndPassingIsAPassWithTheFullReport) {
   EXPECT_TRUE(fs::exists(d.p / "report" / "plots" / "requirements.svg"));
 }
 
+TEST(AuditCli, OneBuildsResultsInTwoJUnitFilesCountOnceWithEveryTest) {
+  // toolchain/test.sh runs a build's "cpu" tests in a pass of their own: two JUnit files, one build.
+  Dir d;
+  Inputs in = good(d);
+  in.junit_a = d.put("junit-release-cpu.xml", junit({{"t_watchdog", "run"}, {"t_ssm", "run"}}));
+  const std::string second = d.put("junit-release-rest.xml", junit({{"t_link", "run"}, {"t_tooling", "run"}}));
+  std::string out;
+  ASSERT_EQ(run(args(d, in) + " --junit release='" + second + "'", d, &out), 0) << out << slurp(d.p / "err.txt");
+  const json a = audit_json(d);
+  EXPECT_EQ(a["verdict"], "pass") << a["failures"].dump();
+  EXPECT_EQ(a["builds"], json::array({"release", "asan"}));
+  EXPECT_EQ(a["requirements"][1]["id"], "SR-02");
+  EXPECT_EQ(a["requirements"][1]["tests"][0]["runs"]["release"], "pass");  // t_link: from the second file
+  EXPECT_EQ(a["requirements"][2]["tests"][0]["runs"]["release"], "pass");  // t_ssm: from the first
+  // A failure in either file fails the audit.
+  Dir d2;
+  Inputs in2 = good(d2);
+  const std::string failing = d2.put("junit-release-rest.xml", junit({{"t_link", "fail"}}));
+  EXPECT_EQ(run(args(d2, in2) + " --junit release='" + failing + "'", d2), 1);
+  EXPECT_TRUE(has_failure(audit_json(d2), "failing", "t_link"));
+}
+
 TEST(AuditCli, EachFailurePathFailsTheAuditAndIsNamed) {
   {
     Dir d;  // SR-03 has no test

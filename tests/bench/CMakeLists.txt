@@ -8,7 +8,7 @@ foreach(src ${_bench_sources})
   set(_exe cellguard-bench-${_name})
   add_executable(${_exe} ${src})
   target_link_libraries(${_exe} PRIVATE cellguard::core benchmark::benchmark Threads::Threads)
-  foreach(lib rt driver_common sim camera kinect config link robot)
+  foreach(lib rt driver_common sim camera camera_sim kinect kinect_sim config link robot)
     if(TARGET cellguard::${lib})
       target_link_libraries(${_exe} PRIVATE cellguard::${lib})
     endif()
@@ -16,6 +16,9 @@ foreach(src ${_bench_sources})
   target_include_directories(${_exe} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   cellguard_target_defaults(${_exe})
 endforeach()
+if(TARGET cellguard-bench-link)
+  target_compile_definitions(cellguard-bench-link PRIVATE CELLGUARD_MAKE_PKI="${CMAKE_SOURCE_DIR}/toolchain/make-pki.sh")
+endif()
 
 # Instruction budgets per stage (toolchain/budgets.yaml; the audit's budget table): counted by
 # callgrind in optimised builds only (a sanitizer's instrumentation would count too). Fails when
@@ -29,4 +32,19 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT CELLGUARD_SANITIZE AND TARGET cel
   set_tests_properties(instruction_budgets PROPERTIES LABELS "budget;SR-08;SR-12" TIMEOUT 900
     ENVIRONMENT "CELLGUARD_SHARED_DATA=${CELLGUARD_SHARED_DATA}")
   set_tests_properties(instruction_budgets PROPERTIES FIXTURES_REQUIRED core_cg)
+endif()
+
+# The many-cells bench runs the real processes and reads their logs with the rig's readers.
+if(TARGET cellguard-bench-cells)
+  if(TARGET cellguard::hil AND TARGET cellguard AND TARGET cellguard-robot)
+    target_link_libraries(cellguard-bench-cells PRIVATE cellguard::hil)
+    target_compile_definitions(cellguard-bench-cells PRIVATE
+      CELLGUARD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+      CELLGUARD_BENCH_CONTROLLER="$<TARGET_FILE:cellguard>"
+      CELLGUARD_BENCH_ROBOT="$<TARGET_FILE:cellguard-robot>")
+    add_dependencies(cellguard-bench-cells cellguard cellguard-robot)
+  else()
+    set_target_properties(cellguard-bench-cells PROPERTIES EXCLUDE_FROM_ALL TRUE)
+    message(STATUS "tests/bench: cellguard-bench-cells needs cellguard::hil and both executables: not built")
+  endif()
 endif()

@@ -76,6 +76,14 @@ struct Fixture {
   cv::Mat background_half;
   Fixture() {
     cv::setNumThreads(1);
+    // CELLGUARD_BENCH_CAMERA_LEARNED_ONCE=1: the pipeline as before issue 15 (no gain, no
+    // selective update, no Otsu ceiling), for the upkeep's cost side by side with the same binary.
+    if (std::getenv("CELLGUARD_BENCH_CAMERA_LEARNED_ONCE") != nullptr) {
+      params.background_update_rate = 0.0;
+      params.lighting_compensate = false;
+      params.lighting_global_fraction = 1.0;
+      params.otsu_ceiling = 254.0;
+    }
     sim::CameraRenderer r;
     sim::CameraRenderOptions ro;
     ro.noise_sigma = 2.0;
@@ -182,7 +190,6 @@ class MemorySource final : public camera::FrameSource {
   }
   [[nodiscard]] bool live() const override { return true; }
   [[nodiscard]] const std::string& describe() const override { return name_; }
-  [[nodiscard]] const std::string& error() const override { return name_; }
 
  private:
   const std::vector<cv::Mat>& frames_;

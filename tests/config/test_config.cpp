@@ -3,8 +3,10 @@
 // key and position. Positions are 1-based line:column of the offending value (or key).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "cellguard/config/config.hpp"
 
@@ -99,6 +101,14 @@ TEST(Config, SR09_UnknownKeyIsAnError) {
   expect_error(load_text("danger:\n  rho_m: 0.8\n  rhoo_m: 0.9\n"), "danger.rhoo_m", 7, 3);
   expect_error(load_text("dangerr: {rho_m: 0.8}\n"), "dangerr", 5, 1);
   expect_error(load_text("link: {domain: 3}\n"), "link.domain", 5, 8);
+}
+
+TEST(Config, SR09_EmptyKeyIsNamedAndRejected) {
+  // Found by fuzzing (tests/fuzz/regressions/cell_yaml/): an empty key was reported with an
+  // empty name. Now it is "keys must be plain names" at its position, at the top level or inside.
+  expect_error(load_text("\"\": 1\n"), "?", 5, 1);
+  expect_error(load_text("danger: {\"\": 0.8}\n"), "danger.?", 5, 10);
+  for (const auto& e : load_text("danger: {? !!null : 1}\n").errors) EXPECT_FALSE(e.key.empty()) << e.format();
 }
 
 TEST(Config, SR09_DuplicateKeyIsAnError) {
@@ -262,6 +272,100 @@ TEST(Config, SR09_AllErrorsOfAFileAreReported) {
   ASSERT_FALSE(r.ok());
   EXPECT_GE(r.errors.size(), 3U);
   EXPECT_FALSE(r.config.has_value()) << "a rejected config yields nothing to start";
+}
+
+// ---- the parameter tables (core/param_table.hpp) ---------------------------------------------
+
+/// YAML that sets a dotted key to a value: "a.b.c" -> "a: {b: {c: VALUE}}".
+std::string nested(const std::string& key, const std::string& value) {
+  std::string open;
+  std::string close;
+  std::size_t start = 0;
+  for (std::size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', start)) {
+    open += key.substr(start, dot - start) + ": {";
+    close += "}";
+    start = dot + 1;
+  }
+  return open + key.substr(start) + ": " + value + close + "\n";
+}
+
+TEST(ConfigTables, SR09_EveryKeyOfTheTableIsReadAndReportedAtItsKey) {
+  // A mapping where a value belongs is wrong for every kind of key; each row must say so at
+  // its own key, which proves the loader reads every row of the table.
+  std::size_t rows = 0;
+  CellConfig c;
+  core::for_each_param(kCellTable, &c, [&](const core::Param& r, void*) {
+    ++rows;
+    const std::string text =
+        (std::string(r.key) == "cell.name" ? std::string() : std::string("cell: {name: t}\n")) + nested(r.key, "{wrong: 1}");
+    const LoadResult res = load_string(text, "k.yaml", ".");
+    ASSERT_FALSE(res.ok()) << r.key;
+    bool at_key = false;
+    for (const auto& e : res.errors) at_key = at_key || e.key == r.key || e.key.rfind(std::string(r.key) + "[", 0) == 0;
+    std::string all;
+    for (const auto& e : res.errors) all += e.format() + "\n";
+    EXPECT_TRUE(at_key) << r.key << " was not read:\n" << all;
+  });
+  EXPECT_GT(rows, 150U);
+}
+
+TEST(ConfigTables, SR09_RangesComeFromTheTableWithTheValue) {
+  const LoadResult r = load_text("danger: {rho_m: 20}\nloop: {priority: 0}\nlink: {diagnostics_period_ms: 5}\n");
+  ASSERT_FALSE(r.ok());
+  std::string all;
+  for (const auto& e : r.errors) all += e.format() + "\n";
+  EXPECT_NE(all.find("danger.rho_m: must be in [0.05, 10] m, got 20"), std::string::npos) << all;
+  EXPECT_NE(all.find("loop.priority: must be in [1, 99], got 0"), std::string::npos) << all;
+  EXPECT_NE(all.find("link.diagnostics_period_ms: must be 0 (off) or in [10, 60000] ms, got 5"), std::string::npos)
+      << all;
+}
+
+TEST(ConfigTables, SR09_DefaultsAreInsideTheirRanges) {
+  CellConfig c;
+  EXPECT_TRUE(core::check_table(kCellTable, &c).ok());
+  EXPECT_TRUE(core::validate(c.supervisor).ok());
+  EXPECT_TRUE(rt::validate(c.loop).ok());
+  EXPECT_TRUE(c.camera.validate().ok());
+  EXPECT_TRUE(link::validate(c.link).ok());
+  EXPECT_TRUE(robot::validate(c.robot).ok());
+}
+
+TEST(ConfigTables, EveryEnumNameParsesBackToItsValue) {
+  CellConfig c;
+  std::size_t enums = 0;
+  core::for_each_param(kCellTable, &c, [&](const core::Param& r, void*) {
+    if (r.type != core::ParamType::kEnum) return;
+    ++enums;
+    for (std::size_t i = 0; i < r.names->count; ++i) {
+      std::int64_t v = -1;
+      ASSERT_TRUE(r.names->parse(r.names->entries[i].name, v)) << r.key;
+      EXPECT_EQ(v, r.names->entries[i].value);
+      EXPECT_STREQ(r.names->name_of(v), r.names->entries[i].name);
+    }
+    std::int64_t v = 0;
+    EXPECT_FALSE(r.names->parse("no-such-name", v));
+  });
+  EXPECT_GE(enums, 8U);
+}
+
+TEST(ConfigTables, SR09_ReferenceMdMatchesTheCodeAndTheShippedCell) {
+  // config/REFERENCE.md is generated from the tables and the shipped config/cell.yaml; when
+  // either changes, regenerate it:  cellguard check-config --print-reference > config/REFERENCE.md
+  const char* src = std::getenv("CELLGUARD_SOURCE_DIR");
+  ASSERT_NE(src, nullptr);
+  std::ifstream f(std::string(src) + "/config/REFERENCE.md");
+  ASSERT_TRUE(f.good()) << "config/REFERENCE.md is missing";
+  std::stringstream committed;
+  committed << f.rdbuf();
+  const std::string generated = reference_markdown();
+  EXPECT_EQ(committed.str(), generated)
+      << "config/REFERENCE.md differs from the code: run `cellguard check-config --print-reference > "
+         "config/REFERENCE.md` and commit it";
+  // Every key of the tables is in it.
+  CellConfig c;
+  core::for_each_param(kCellTable, &c, [&](const core::Param& r, void*) {
+    EXPECT_NE(generated.find(std::string("`") + r.key + "`"), std::string::npos) << r.key;
+  });
 }
 
 TEST(Config, MissingFileIsAnError) {

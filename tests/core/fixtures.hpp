@@ -93,6 +93,7 @@ struct Plant {
   Eigen::Vector3d vel{Eigen::Vector3d::Zero()};
   double speed{0.5};
   std::uint64_t seq{0};
+  bool planar{false};  ///< a robot that works in its plane (the paper's planar method): z velocity dropped
 
   [[nodiscard]] Eigen::Vector3d planned() const {
     const Eigen::Vector3d d = target - pos;
@@ -124,6 +125,7 @@ struct Plant {
         vel = to_eigen(o.tcp_vel_mps);
         break;
     }
+    if (planar) vel.z() = 0.0;
     pos += vel * dt;
   }
 };

@@ -11,6 +11,19 @@ using namespace cellguard::core;
 
 TEST(Params, DefaultsAreValid) { EXPECT_TRUE(validate(SupervisorParams{}).ok()); }
 
+TEST(Params, ShippedDefaultsAreThePapersAndTheSpecs_SR04) {
+  const SupervisorParams p;
+  EXPECT_DOUBLE_EQ(p.strategy.head_k_shape, 6.0);  // eq. 30's alpha
+  EXPECT_DOUBLE_EQ(p.strategy.arm_c, 5.0);         // eq. 37's c (SPEC §7)
+  EXPECT_DOUBLE_EQ(p.tracker.q_pos_m2, 10.0e-6);   // eq. 12's Q0 = 10 mm^2 in SI
+  EXPECT_DOUBLE_EQ(p.tracker.q_vel_m2ps2, 10.0e-6);
+  EXPECT_DOUBLE_EQ(p.tracker.sigma0_m, 0.010);     // eq. 11's sigma = 10 mm
+  EXPECT_DOUBLE_EQ(p.strategy.head_v0_mps, 0.2);   // SPEC §7: v0 in m/s
+  EXPECT_EQ(p.ssm.human_speed, HumanSpeedModel::kConstant);
+  // The stopping time covers a stop from the top speed at the guaranteed deceleration.
+  EXPECT_GE(p.ssm.t_s_s * p.ssm.a_stop_mps2, p.limits.max_tcp_speed_mps);
+}
+
 TEST(Params, EachViolationNamesItsKey_SR09) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const std::vector<std::pair<std::function<void(SupervisorParams&)>, const char*>> cases = {
@@ -39,6 +52,16 @@ TEST(Params, EachViolationNamesItsKey_SR09) {
       {[](SupervisorParams& p) { p.ssm.a_stop_mps2 = 0.0; }, "ssm.a_stop_mps2"},
       {[](SupervisorParams& p) { p.ssm.t_r_s = -0.1; }, "ssm.t_r_s"},
       {[](SupervisorParams& p) { p.limits.max_tcp_speed_mps = 50.0; }, "limits.max_tcp_speed_mps"},
+      // SSM terms that contradict each other (SPEC §7): stopping from the top speed faster
+      // than the guaranteed deceleration allows; a near speed below the walking speed.
+      {[](SupervisorParams& p) { p.ssm.t_s_s = 0.2; }, "ssm.t_s_s"},
+      {[](SupervisorParams& p) { p.limits.max_tcp_speed_mps = 1.5; }, "ssm.t_s_s"},
+      {[](SupervisorParams& p) { p.ssm.v_h_near_mps = 1.0; }, "ssm.v_h_near_mps"},
+      {[](SupervisorParams& p) { p.ssm.human_speed = static_cast<HumanSpeedModel>(7); }, "ssm.human_speed"},
+      {[nan](SupervisorParams& p) { p.ssm.k_sigma = nan; }, "ssm.k_sigma"},
+      {[](SupervisorParams& p) { p.ssm.radius_body_m = -0.1; }, "ssm.radius_body_m"},
+      {[](SupervisorParams& p) { p.ssm.new_track_ns = -1; }, "ssm.new_track_ms"},
+      {[](SupervisorParams& p) { p.strategy.head_v0_mps = 0.0; }, "strategy.head_v0_mps"},
   };
   for (const auto& [edit, key] : cases) {
     SupervisorParams p;

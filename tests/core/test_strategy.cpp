@@ -1,4 +1,5 @@
 // Danger index (SPEC §6) and strategies (paper eq. 24-38, SPEC §7) against hand computations.
+#include <cellguard/core/ssm.hpp>
 #include <cellguard/core/strategy.hpp>
 #include <gtest/gtest.h>
 
@@ -156,29 +157,15 @@ TEST(Arm, ParallelRAndADefinesAPerpendicular) {
 // ---- SSM (ISO/TS 15066) ------------------------------------------------------------------------
 
 TEST(Ssm, ProtectiveDistanceByHand) {
-  SsmParams p;  // T_r 0.05, T_s 0.2, a 2, C 0.1, Z_d 0.05, Z_r 0.02
-  // v_h = 1, v_r = 0.5: 1*0.25 + 0.5*0.05 + 0.25/4 + 0.17 = 0.25 + 0.025 + 0.0625 + 0.17 = 0.5075
-  EXPECT_NEAR(ssm_protective_distance(1.0, 0.5, p), 0.5075, 1e-12);
-  p.v_h_min_mps = 1.6;  // ISO 13855 floor applies
-  EXPECT_NEAR(ssm_protective_distance(0.0, 0.0, p), 1.6 * 0.25 + 0.17, 1e-12);
-}
-
-TEST(Ssm, CapIsTheInverseOfTheProtectiveDistance) {
-  SsmParams p;
-  for (double sep = 0.2; sep < 3.0; sep += 0.1) {
-    for (double vh = 0.0; vh < 2.0; vh += 0.25) {
-      const double cap = ssm_speed_cap(sep, vh, p);
-      ASSERT_GE(cap, 0.0);
-      if (cap > 0.0) {
-        EXPECT_NEAR(ssm_protective_distance(vh, cap, p), sep, 1e-9);
-      } else {
-        EXPECT_GE(ssm_protective_distance(vh, 0.0, p), sep - 1e-12);
-      }
-    }
-  }
-  // Separation 0.5, v_h 0: k = 0.17 - 0.5 = -0.33; v = 2 (-0.05 + sqrt(0.0025 + 0.33))
-  EXPECT_NEAR(ssm_speed_cap(0.5, 0.0, p), 2.0 * (-0.05 + std::sqrt(0.0025 + 0.33)), 1e-12);
-  EXPECT_EQ(ssm_speed_cap(0.1, 0.0, p), 0.0);  // below C + Z_d + Z_r
+  const SsmTerms t{2.0, 0.05, 0.17};  // a 2 m/s^2, T_r 0.05 s, C + Z_d + Z_r 0.17 m
+  // v_h = 1, v_r = 0.5: T_s = 0.25 s; 1 * (0.05 + 0.25) + 0.5 * 0.05 + 0.25 / 4 + 0.17
+  //   = 0.3 + 0.025 + 0.0625 + 0.17 = 0.5575
+  EXPECT_NEAR(ssm_protective_distance(1.0, 0.5, t), 0.5575, 1e-12);
+  // Standing robot: only the human's approach during the reaction time and the fixed terms.
+  EXPECT_NEAR(ssm_protective_distance(1.6, 0.0, t), 1.6 * 0.05 + 0.17, 1e-12);
+  // Separation 0.5, v_h 0: v^2/4 + 0.05 v - 0.33 = 0 -> v = 2 (-0.05 + sqrt(0.0025 + 0.33))
+  EXPECT_NEAR(ssm_speed_cap(0.5, 0.0, t), 2.0 * (-0.05 + std::sqrt(0.0025 + 0.33)), 1e-12);
+  EXPECT_EQ(ssm_speed_cap(0.1, 0.0, t), 0.0);  // below C + Z_d + Z_r
 }
 
 // ---- combination -------------------------------------------------------------------------------
@@ -188,7 +175,7 @@ TEST(Constraints, ProjectionSatisfiesAllAndZeroIsAlwaysFeasible) {
   ASSERT_TRUE(set.add(V3(1, 0, 0), 0.0));
   ASSERT_TRUE(set.add(V3(0, 1, 0), 0.1));
   V3 v(0.5, 0.5, 0.2);
-  ASSERT_TRUE(enforce_constraints(v, set));
+  ASSERT_EQ(enforce_constraints(v, set), EnforceResult::kProjected);
   EXPECT_NEAR(v.x(), 0.0, 1e-12);
   EXPECT_NEAR(v.y(), 0.1, 1e-12);
   EXPECT_NEAR(v.z(), 0.2, 1e-12);  // unconstrained component untouched
@@ -197,12 +184,39 @@ TEST(Constraints, ProjectionSatisfiesAllAndZeroIsAlwaysFeasible) {
   EXPECT_FALSE(bad.add(V3::Zero(), 0.0));
   EXPECT_FALSE(bad.add(V3(1, 0, 0), std::numeric_limits<double>::quiet_NaN()));
   V3 w(0.1, 0, 0);
-  EXPECT_FALSE(enforce_constraints(w, bad));
+  EXPECT_EQ(enforce_constraints(w, bad), EnforceResult::kStopped);
+  EXPECT_EQ(w, V3::Zero());
+  // A scaled (non-unit) normal: (2, 0, 0) . V <= 0.4 is V.x <= 0.2; a vanishing one is vacuous.
+  ConstraintSet scaled;
+  ASSERT_TRUE(scaled.add_scaled(V3(2, 0, 0), 0.4));
+  ASSERT_TRUE(scaled.add_scaled(V3(1e-12, 0, 0), 0.0));
+  EXPECT_EQ(scaled.count, 1U);
+  V3 x(0.5, 0.1, 0.0);
+  ASSERT_EQ(enforce_constraints(x, scaled), EnforceResult::kProjected);
+  EXPECT_NEAR(x.x(), 0.2, 1e-12);
+  EXPECT_NEAR(x.y(), 0.1, 1e-12);
   // Capacity: the set refuses the one too many and counts it.
   ConstraintSet full;
   for (std::size_t i = 0; i < kMaxConstraints; ++i) ASSERT_TRUE(full.add(V3(1, 0, 0), 1.0));
   EXPECT_FALSE(full.add(V3(1, 0, 0), 1.0));
   EXPECT_EQ(full.dropped, 1U);
+}
+
+TEST(Constraints, ProjectionThatCannotConvergeScalesDownInsteadOfStopping) {
+  // Many nearly parallel half-spaces through a narrow wedge make cyclic projection crawl; when
+  // the sweep bound runs out the result is scaled into the feasible set, never left outside.
+  ConstraintSet set;
+  for (int i = 0; i < 400; ++i) {
+    const double a = 1e-4 * i;
+    set.add(V3(std::cos(a), std::sin(a), 0.0), 0.0);
+    set.add(V3(std::cos(a), -std::sin(a), 0.0), 0.0);
+  }
+  set.add(V3(0.0, 1.0, 0.0), 0.3);
+  V3 v(1.0, 0.9, 0.4);
+  const EnforceResult r = enforce_constraints(v, set);
+  EXPECT_NE(r, EnforceResult::kStopped);
+  for (std::size_t i = 0; i < set.count; ++i) EXPECT_LE(v.dot(set.items[i].n), set.items[i].limit + 1e-9) << i;
+  EXPECT_TRUE(v.allFinite());
 }
 
 TEST(Constraints, SpeedScaleForPathFollowingRobots) {

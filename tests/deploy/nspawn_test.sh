@@ -5,8 +5,10 @@
 #   2. boot it with systemd as PID 1 (systemd-nspawn --boot, on an overlay of the cached root, the
 #      host's network namespace so DDS on loopback reaches the host);
 #   3. apt-get install the three .deb files inside; the user exists, nothing was enabled or started;
-#   4. the integrator's step: a cell file in /etc/cellguard with loop.cpu 1, daemon-reload (the
-#      generator writes CPUAffinity=0 for both units); start cellguard-robot and cellguard;
+#   4. the integrator's step: a cell file in /etc/cellguard with loop.cpu 1 and its DDS Security
+#      credentials in /etc/cellguard/security (made by toolchain/make-pki.sh on the host; the
+#      host's monitor has its own identity), daemon-reload (the generator writes CPUAffinity=0
+#      for both units); start cellguard-robot and cellguard;
 #      both active as user cellguard with LimitRTPRIO/LimitMEMLOCK, the watchdog pinged;
 #   5. from the host, over DDS (`cellguard monitor` of the build tree): the controller publishes its
 #      safety state and the robot its state; the journal has the protective stop at start-up with
@@ -108,25 +110,37 @@ systemd-nspawn --register=no --keep-unit --boot --console=read-only -D "$work/me
   --capability=CAP_SYS_RESOURCE,CAP_SYS_NICE,CAP_IPC_LOCK \
   >"$work/boot.log" 2>&1 &
 nspawn_pid=$!
-# The container's PID 1 (systemd) is a descendant of nspawn.
-for _ in $(seq 1 150); do
-  cpid=$(ps -e -o pid=,ppid=,comm= | awk -v p="$nspawn_pid" '
+# The container's PID 1 (systemd) is a descendant of nspawn. Not any descendant named systemd:
+# the children PID 1 forks for its services carry its name until they exec, so a pick by name can
+# land on one that is gone a moment later (a CI run did: every systemctl then failed, state '').
+# The one whose innermost PID (NSpid's last field) is 1 is the container's init.
+container_init() {
+  local x
+  for x in $(ps -e -o pid=,ppid=,comm= | awk -v p="$nspawn_pid" '
     { par[$1] = $2; comm[$1] = $3 }
-    END { for (x in par) if (comm[x] == "systemd") { y = x; while (y in par && y != p) y = par[y]; if (y == p) print x } }' |
-    head -1)
+    END { for (x in par) if (comm[x] == "systemd") { y = x; while (y in par && y != p) y = par[y]; if (y == p) print x } }'); do
+    [ "$(awk '/^NSpid:/ {print $NF}' "/proc/$x/status" 2>/dev/null)" = 1 ] && { echo "$x"; return 0; }
+  done
+  return 0
+}
+for _ in $(seq 1 150); do
+  cpid=$(container_init)
   [ -n "$cpid" ] && break
   kill -0 "$nspawn_pid" 2>/dev/null || { cat "$work/boot.log" >&2; fail "systemd-nspawn exited"; }
   sleep 0.2
 done
-[ -n "$cpid" ] || fail "no systemd inside the container after 30 s"
+[ -n "$cpid" ] || fail "no systemd (PID 1 of its namespace) inside the container after 30 s"
 ct() { nsenter -t "$cpid" -a "$@"; }
 state=""
 for _ in $(seq 1 300); do
-  state=$(ct systemctl is-system-running 2>/dev/null || true)
+  state=$(ct systemctl is-system-running 2>"$work/systemctl.err" || true)
   case "$state" in running | degraded) break ;; esac
+  kill -0 "$cpid" 2>/dev/null || fail "the container's systemd (host PID $cpid) is gone"
   sleep 0.2
 done
-case "$state" in running | degraded) ;; *) tail -20 "$work/boot.log" >&2; fail "container did not boot (state '$state')" ;; esac
+case "$state" in running | degraded) ;; *) tail -20 "$work/boot.log" >&2
+  fail "container did not boot (state '$state', systemctl said: $(tr '\n' ' ' <"$work/systemctl.err"))" ;;
+esac
 step "container booted (systemd PID $cpid on the host, state $state)"
 
 # ---- 3. install ------------------------------------------------------------------------------
@@ -143,8 +157,15 @@ for u in cellguard cellguard-robot; do
   [ "$e" = disabled ] || fail "$u.service is '$e' after install: it must not be enabled on install"
 done
 [ "$(ct stat -c '%a %U:%G' /etc/cellguard/security)" = "750 root:cellguard" ] || fail "/etc/cellguard/security mode"
-ct cellguard check-config /etc/cellguard/cell.yaml >/dev/null || fail "the shipped /etc/cellguard/cell.yaml is invalid"
-step "installed: user cellguard, both services inactive and disabled, shipped cell valid"
+ct cellguard check-config --role none /etc/cellguard/cell.yaml >/dev/null || fail "the shipped /etc/cellguard/cell.yaml is invalid"
+# Secure by default (SR-13): without the cell's credentials the controller refuses to start and
+# names the command that makes them.
+if ct cellguard check-config --role controller /etc/cellguard/cell.yaml >"$work/no-credentials.txt" 2>&1; then
+  fail "the shipped cell passed without credentials"
+fi
+grep -q "make-pki.sh /etc/cellguard/security" "$work/no-credentials.txt" ||
+  { cat "$work/no-credentials.txt" >&2; fail "missing credentials: the command that makes them is not named"; }
+step "installed: user cellguard, both services inactive and disabled, shipped cell valid (credentials refused until made)"
 
 # ---- 4. configure and start ------------------------------------------------------------------
 partition="deploy-$$-$(date +%s)"
@@ -158,7 +179,20 @@ printf '%s\n' "$link" >>"$work/cell.yaml"
 sed -n '/^robot_interface:/,$p' "$work/merged/etc/cellguard/cell.yaml" >>"$work/cell.yaml"
 grep -q '^  cpu: 1$' "$work/cell.yaml" || fail "could not set loop.cpu in the test cell"
 ct cp /dev/stdin /etc/cellguard/cell.yaml <"$work/cell.yaml"
-ct cellguard check-config /etc/cellguard/cell.yaml >/dev/null || fail "the test cell is invalid"
+# The integrator's credentials (SR-13): the cell's PKI made on a trusted machine (here: the host,
+# pinned to this cell's partition); the controller's and the robot's files into
+# /etc/cellguard/security (keys 0640 root:cellguard), the monitor's stay on the host.
+src=$(cd "$(dirname "$0")/../.." && pwd)
+"$src/toolchain/make-pki.sh" "$work/security" --cell deploy --partition "$partition" >/dev/null || fail "make-pki.sh failed"
+sec="$work/merged/etc/cellguard/security"
+cp "$work/security/identity_ca.pem" "$work/security/permissions_ca.pem" "$work/security/governance.p7s" "$sec/"
+for r in controller robot; do
+  mkdir -p "$sec/$r"
+  cp "$work/security/$r/identity.pem" "$work/security/$r/identity_key.pem" "$work/security/$r/permissions.p7s" "$sec/$r/"
+done
+ct chown -R root:cellguard /etc/cellguard/security
+ct find /etc/cellguard/security -name identity_key.pem -exec chmod 0640 {} +
+ct cellguard check-config /etc/cellguard/cell.yaml >/dev/null || fail "the test cell or its credentials are invalid"
 printf 'cell: {name: deploy-monitor}\ncamera: {enabled: false}\nkinect: {enabled: false}\nwatchdog: {camera: {required: false}, kinect: {required: false}}\n%s\n' "$link" >"$work/host.yaml"
 ct systemctl daemon-reload
 for u in cellguard cellguard-robot; do
@@ -240,6 +274,16 @@ for u in cellguard cellguard-robot; do
   st=$(ct systemctl show -p LoadState --value "$u.service")
   [ "$st" = not-found ] || fail "$u.service still known to systemd after purge (LoadState=$st)"
 done
+# The site's credentials (provisioned in step 4, not package files) are kept on purge, and purge
+# says so (postrm: keys are never deleted silently); nothing else may stay. The operator removes them.
+if ct test -d /etc/cellguard/security; then
+  grep -q "/etc/cellguard/security is not empty: kept" "$work/apt-purge.log" ||
+    fail "purge kept /etc/cellguard/security without saying so"
+  extra=$(ct find /etc/cellguard -mindepth 1 -not -path '/etc/cellguard/security' -not -path '/etc/cellguard/security/*')
+  [ -z "$extra" ] || fail "left in /etc/cellguard after purge besides the credentials: $extra"
+  ct rm -rf /etc/cellguard
+  step "purge kept only the provisioned credentials, and said so; removed as an operator would"
+fi
 for p in /etc/cellguard /var/lib/cellguard /var/lib/cellguard-robot /usr/bin/cellguard /lib/systemd/system/cellguard.service \
   /lib/systemd/system-generators/cellguard-generator /run/systemd/generator/cellguard.service.d; do
   if ct test -e "$p"; then fail "$p left after purge"; fi

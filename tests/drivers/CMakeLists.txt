@@ -34,31 +34,31 @@ vision_test(test_sim_render
 
 vision_test(test_camera_pipeline
   SOURCES test_camera_params.cpp test_camera_pipeline.cpp
-  LIBS cellguard::camera LABELS SR-01 SR-06 SR-09
+  LIBS cellguard::camera cellguard::sim LABELS SR-01 SR-06 SR-09
   TIMEOUT 300)
 
 vision_test(test_camera_sources
   SOURCES test_camera_sources.cpp
-  LIBS cellguard::camera LABELS SR-01 SR-09
+  LIBS cellguard::camera cellguard::camera_sim LABELS SR-01 SR-09
   TIMEOUT 120)
 
 vision_test(test_camera_driver
   SOURCES test_camera_driver.cpp
-  LIBS cellguard::camera
+  LIBS cellguard::camera cellguard::camera_sim
   LABELS concurrent SR-01 TIMEOUT 300)
 
 # Real data: CDnet 2014 baseline/highway (../shared/data/cdnet-highway), scored as CDnet does,
 # side by side with OpenCV's MOG2.
 vision_test(test_camera_cdnet
   SOURCES test_camera_cdnet.cpp
-  LIBS cellguard::camera opencv_video
+  LIBS cellguard::camera cellguard::sim opencv_video
   LABELS data SR-03 SR-06 TIMEOUT 600)
 
 # `cellguard detect --camera`: runs the real executable.
 if(TARGET cellguard AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_detect_camera.cpp)
   cellguard_add_test(test_detect_camera
     SOURCES test_detect_camera.cpp
-    LIBS cellguard::camera nlohmann_json::nlohmann_json
+    LIBS cellguard::camera cellguard::sim nlohmann_json::nlohmann_json
     LABELS data SR-01 SR-06 SR-09 TIMEOUT 600)
   target_compile_definitions(test_detect_camera PRIVATE CELLGUARD_EXE="$<TARGET_FILE:cellguard>")
   add_dependencies(test_detect_camera cellguard)
@@ -69,7 +69,7 @@ endif()
 # (CELLGUARD_SHARED_DATA) and tests/drivers/data/kinect/ (annotations, README).
 # =============================================================================================
 if(TARGET cellguard::kinect)
-  set(_kinect_libs cellguard::kinect cellguard::sim cellguard::driver_common)
+  set(_kinect_libs cellguard::kinect cellguard::kinect_sim cellguard::sim cellguard::driver_common)
   cellguard_add_test(test_kinect_params_model
     SOURCES kinect_params_model.cpp LIBS ${_kinect_libs} LABELS SR-09 TIMEOUT 60)
   cellguard_add_test(test_kinect_extractor

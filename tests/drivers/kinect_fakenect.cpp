@@ -180,14 +180,14 @@ TEST(FakenectConvert, MillimetresBecomeTheModelsRawCodes) {
 TEST(FreenectSource, PlaysADumpThroughFakenect) {
   const std::string dir = make_dump("play", 4);
   ck::FreenectSource src(fakenect_params(dir));
-  const auto st = src.open();
-  ASSERT_TRUE(st.ok()) << st.field << ": " << src.last_error();
+  const bool st = src.open();
+  ASSERT_TRUE(st) << src.error();
   EXPECT_NE(src.loaded_library().find("fakenect"), std::string::npos) << src.loaded_library();
   EXPECT_GT(src.helper_pid(), 0);
   EXPECT_EQ(src.dump_frames(), 4U);
   ck::DepthFrame f;
   for (int k = 0; k < 4; ++k) {
-    ASSERT_EQ(src.read(f, 5'000'000'000), ck::ReadStatus::kFrame) << k << ": " << src.last_error();
+    ASSERT_EQ(src.read(f, 5'000'000'000), ck::ReadStatus::kFrame) << k << ": " << src.error();
     EXPECT_EQ(f.width, 640U);
     EXPECT_EQ(f.height, 480U);
     EXPECT_EQ(f.seq, static_cast<std::uint64_t>(k + 1));
@@ -205,10 +205,10 @@ TEST(FreenectSource, BadDumpsAreClearErrorsBeforeAnythingRuns) {
   const std::string dir = make_dump("bad_play", 2);
   ASSERT_EQ(::unlink((dir + "/d-5.033333-2.pgm").c_str()), 0);
   ck::FreenectSource src(fakenect_params(dir));
-  const auto st = src.open();
-  EXPECT_FALSE(st.ok());
-  EXPECT_STREQ(st.field, "kinect.source.fakenect_dump");
-  EXPECT_NE(std::string(src.last_error()).find("d-5.033333-2.pgm"), std::string::npos) << src.last_error();
+  const bool st = src.open();
+  EXPECT_FALSE(st);
+  EXPECT_EQ(std::string(src.error()).rfind("kinect.source.fakenect_dump: ", 0), 0U) << src.error();
+  EXPECT_NE(std::string(src.error()).find("d-5.033333-2.pgm"), std::string::npos) << src.error();
   EXPECT_EQ(src.helper_pid(), 0);
   ck::DepthFrame f;
   EXPECT_EQ(src.read(f, 1'000'000), ck::ReadStatus::kError);
@@ -219,22 +219,24 @@ TEST(FreenectSource, LibraryProblemsAreClearErrors) {
   auto p = fakenect_params(dir);
   p.fakenect_library = "/nonexistent/libfreenect.so";
   ck::FreenectSource missing(p);
-  auto st = missing.open();
-  EXPECT_STREQ(st.field, "kinect.source.fakenect_library");
-  EXPECT_NE(std::string(missing.last_error()).find("not found"), std::string::npos);
+  bool st = missing.open();
+  EXPECT_FALSE(st);
+  EXPECT_EQ(std::string(missing.error()).rfind("kinect.source.fakenect_library: ", 0), 0U) << missing.error();
+  EXPECT_NE(std::string(missing.error()).find("not found"), std::string::npos);
   // A shared object that is not libfreenect: the helper says so and exits.
   p.fakenect_library = "/lib/x86_64-linux-gnu/libz.so.1";
   ck::FreenectSource wrong(p);
   st = wrong.open();
-  EXPECT_FALSE(st.ok());
-  EXPECT_NE(std::string(wrong.last_error()).find("not a libfreenect"), std::string::npos) << wrong.last_error();
+  EXPECT_FALSE(st);
+  EXPECT_NE(std::string(wrong.error()).find("not a libfreenect"), std::string::npos) << wrong.error();
   EXPECT_EQ(wrong.helper_pid(), 0);
   // No helper executable.
   p = fakenect_params(dir);
   p.host_executable = "/nonexistent/cellguard-kinect-host";
   ck::FreenectSource nohost(p);
   st = nohost.open();
-  EXPECT_STREQ(st.field, "kinect.source.host_executable");
+  EXPECT_FALSE(st);
+  EXPECT_EQ(std::string(nohost.error()).rfind("kinect.source.host_executable: ", 0), 0U) << nohost.error();
 }
 
 // A helper that dies mid-stream (crash, kill, fakenect's exit(1)) is an error at the next
@@ -242,7 +244,7 @@ TEST(FreenectSource, LibraryProblemsAreClearErrors) {
 TEST(FreenectSource, HelperDeathIsAnErrorNotAHang) {
   const std::string dir = make_dump("death", 30, 0.2);
   ck::FreenectSource src(fakenect_params(dir));
-  ASSERT_TRUE(src.open().ok()) << src.last_error();
+  ASSERT_TRUE(src.open()) << src.error();
   ck::DepthFrame f;
   ASSERT_EQ(src.read(f, 5'000'000'000), ck::ReadStatus::kFrame);
   ASSERT_EQ(::kill(src.helper_pid(), SIGKILL), 0);
@@ -253,7 +255,7 @@ TEST(FreenectSource, HelperDeathIsAnErrorNotAHang) {
   }
   EXPECT_EQ(r, ck::ReadStatus::kError);
   EXPECT_LT(ms_since(t0), 2000);
-  EXPECT_NE(std::string(src.last_error()).find("signal 9"), std::string::npos) << src.last_error();
+  EXPECT_NE(std::string(src.error()).find("signal 9"), std::string::npos) << src.error();
   EXPECT_EQ(src.helper_pid(), 0) << "reaped";
 }
 
@@ -261,11 +263,11 @@ TEST(FreenectSource, HelperDeathIsAnErrorNotAHang) {
 TEST(FreenectSource, ReadsAreBoundedByTheirTimeout) {
   const std::string dir = make_dump("slow", 2, 3.0);  // 3 s between the two frames
   ck::FreenectSource src(fakenect_params(dir));
-  ASSERT_TRUE(src.open().ok()) << src.last_error();
+  ASSERT_TRUE(src.open()) << src.error();
   ck::DepthFrame f;
   ASSERT_EQ(src.read(f, 5'000'000'000), ck::ReadStatus::kFrame);
   const auto t0 = std::chrono::steady_clock::now();
-  EXPECT_EQ(src.read(f, 100'000'000), ck::ReadStatus::kTimeout);
+  EXPECT_EQ(src.read(f, 100'000'000), ck::ReadStatus::kNoFrame);
   EXPECT_LT(ms_since(t0), 1000);
   const auto t1 = std::chrono::steady_clock::now();
   src.close();  // kills the sleeping helper
@@ -279,12 +281,12 @@ TEST(FreenectSource, NoKinectAttachedIsAClearError) {
   p.kind = ck::SourceKind::kFreenect;
   p.start_timeout_ns = 10'000'000'000;
   ck::FreenectSource src(p);
-  const auto st = src.open();
-  if (st.ok()) {
+  const bool st = src.open();
+  if (st) {
     GTEST_SKIP() << "a Kinect is attached to this machine (" << src.loaded_library() << ")";
   }
-  EXPECT_STREQ(st.field, "kinect.source.start_timeout_ms");
-  const std::string why = src.last_error();
+  EXPECT_EQ(std::string(src.error()).rfind("kinect.source.start_timeout_ms: ", 0), 0U) << src.error();
+  const std::string why = src.error();
   EXPECT_TRUE(why.find("no Kinect") != std::string::npos || why.find("freenect_init failed") != std::string::npos)
       << why;
   EXPECT_EQ(src.helper_pid(), 0);

@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-#include "cellguard/driver_common/clock.hpp"
+#include "cellguard/rt/clock.hpp"
 #include "cellguard/driver_common/shm_frames.hpp"
 #include "cellguard/kinect/depth_renderer.hpp"
 #include "cellguard/kinect/fakenect_dump.hpp"
@@ -97,19 +97,19 @@ class ScriptedSource final : public ck::DepthSource {
     frame_.resize(ck::kDepthPixels);
     r.render(s, 0, frame_.data());
   }
-  cellguard::core::Status open() override {
+  bool open() override {
     opens_.fetch_add(1);
     if (mode_.load() == Mode::kFailOpen) {
       set_error("scripted open failure");
-      return cellguard::core::Status::error(cellguard::core::StatusCode::kNotReady, "kinect.source.kind", "x");
+      return false;
     }
-    return cellguard::core::Status::success();
+    return true;
   }
   ck::ReadStatus read(ck::DepthFrame& out, std::int64_t timeout_ns) override {
     const Mode m = mode_.load();
     if (m == Mode::kSilent) {
       std::this_thread::sleep_for(std::chrono::nanoseconds(timeout_ns));
-      return ck::ReadStatus::kTimeout;
+      return ck::ReadStatus::kNoFrame;
     }
     if (m == Mode::kFailRead) {
       set_error("scripted device loss");
@@ -129,7 +129,7 @@ class ScriptedSource final : public ck::DepthSource {
     out.oversize = false;
     out.format = ck::DepthFormat::kRaw11;
     out.seq = n_;
-    out.stamp_ns = dc::monotonic_now_ns();
+    out.stamp_ns = cellguard::rt::monotonic_now_ns();
     return ck::ReadStatus::kFrame;
   }
   void close() override { closes_.fetch_add(1); }
@@ -194,7 +194,7 @@ TEST(KinectDriver, Sr01StallIsReportedAndRecovered) {
   ASSERT_TRUE(wait_for([&] { return d.status().health() == dc::DriverHealth::kOk; }, 5s));
   EXPECT_GE(d.status().recoveries(), 1U);
   // The heartbeat went on while the source was silent.
-  EXPECT_FALSE(d.status().heartbeat_stale(dc::monotonic_now_ns(), 200'000'000));
+  EXPECT_FALSE(d.status().heartbeat_stale(cellguard::rt::monotonic_now_ns(), 200'000'000));
   d.stop();
   const auto recs = sink.records();
   for (std::size_t i = 1; i < recs.size(); ++i) {
@@ -294,9 +294,9 @@ TEST(ShmDepthSource, ReadsFramesTheRigWrites) {
   sp.kind = ck::SourceKind::kShm;
   sp.shm_name = name;
   ck::ShmDepthSource src(sp);
-  ASSERT_TRUE(src.open().ok()) << src.last_error();
+  ASSERT_TRUE(src.open()) << src.error();
   ck::DepthFrame f;
-  EXPECT_EQ(src.read(f, 20'000'000), ck::ReadStatus::kTimeout) << "nothing written yet";
+  EXPECT_EQ(src.read(f, 20'000'000), ck::ReadStatus::kNoFrame) << "nothing written yet";
   ck::DepthRenderer r;
   ASSERT_TRUE(r.init(ku::cell_params()).ok());
   sim::Scene s;
@@ -309,7 +309,7 @@ TEST(ShmDepthSource, ReadsFramesTheRigWrites) {
   EXPECT_EQ(f.stamp_ns, 777);
   EXPECT_EQ(f.format, ck::DepthFormat::kRaw11);
   EXPECT_EQ(std::memcmp(f.data(), raw.data(), ck::kDepthFrameBytes), 0);
-  EXPECT_EQ(src.read(f, 20'000'000), ck::ReadStatus::kTimeout) << "the same frame is not read twice";
+  EXPECT_EQ(src.read(f, 20'000'000), ck::ReadStatus::kNoFrame) << "the same frame is not read twice";
   // Millimetre frames are accepted too.
   std::vector<std::uint16_t> mm(ck::kDepthPixels, 1500);
   info.format = dc::PixelFormat::kDepthMm;
@@ -333,8 +333,8 @@ TEST(ShmDepthSource, ReadsFramesTheRigWrites) {
   src.close();
   w.close(true);
   ck::ShmDepthSource gone(sp);
-  const auto st = gone.open();
-  EXPECT_STREQ(st.field, "kinect.source.shm_name");
+  EXPECT_FALSE(gone.open());
+  EXPECT_NE(std::string(gone.error()).find(name), std::string::npos) << gone.error();
 }
 
 TEST(ShmDepthSource, DriverSeesAWriterThatStops) {
@@ -355,7 +355,7 @@ TEST(ShmDepthSource, DriverSeesAWriterThatStops) {
   std::vector<std::uint16_t> raw(ck::kDepthPixels);
   for (std::uint64_t k = 0; k < 5; ++k) {
     r.render(s, k, raw.data());
-    const dc::FrameInfo info{640, 480, dc::PixelFormat::kDepth11, dc::monotonic_now_ns(), 0};
+    const dc::FrameInfo info{640, 480, dc::PixelFormat::kDepth11, cellguard::rt::monotonic_now_ns(), 0};
     ASSERT_EQ(w.write(info, raw.data(), ck::kDepthFrameBytes), dc::ShmError::kOk);
     std::this_thread::sleep_for(40ms);
   }

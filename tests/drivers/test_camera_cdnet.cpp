@@ -9,7 +9,8 @@
 // does not depend on any window of the sequence being empty (a 30-frame window just before
 // the scored range, 440-469, holds traffic and scores F 0.64; see ParameterSweep).
 // Pipeline: pyramid_levels 0 (the frames are only 320x240), fixed threshold 25, 3x3 opening,
-// min area 30 px. Measured here: precision 0.897, recall 0.724, F 0.802 (MOG2 defaults: F 0.64).
+// min area 30 px. Measured here: precision 0.985, recall 0.761, F 0.859 with the background upkeep
+// (learned once, before issue 15: 0.897 / 0.724 / 0.802; MOG2 defaults: F 0.64).
 // Floors asserted: F >= 0.75, precision >= 0.85, recall >= 0.68, and better than MOG2's F in
 // the same run: ~0.05 under the measurement, so a regression (threshold, opening, mask
 // scaling, background averaging) fails while harmless changes pass. The default policy, Otsu
@@ -72,6 +73,7 @@ struct RunResult {
   Score mog2;
   int frames{0};
   int scored{0};
+  int blind{0};  // frames flagged kObstacleLearning after learning (lighting unknown: a stop)
   driver_common::DriverReason end_reason{driver_common::DriverReason::kNone};
 };
 
@@ -116,6 +118,9 @@ void run_sequence(const std::string& dir, const camera::CameraParams& p, const c
       continue;
     }
     ASSERT_FALSE(driver.pipeline().learning());
+    if ((driver.last_record().flags & core::kObstacleLearning) != 0U) {
+      ++res.blind;
+    }
     char name[64];
     std::snprintf(name, sizeof(name), "/groundtruth/gt%06d.png", n);
     const cv::Mat gt = cv::imread(dir + name, cv::IMREAD_GRAYSCALE);
@@ -197,3 +202,42 @@ TEST(CdnetHighway, MeanBackgroundPipelineVsMog2) {
   EXPECT_EQ(otsu.scored, scored);
 }
 
+
+// The issue's acceptance (issue 15 item 3): `cellguard detect --camera` without --config runs
+// CameraParams{} with the default calibration scaled to the input; no tuning for this sequence.
+// Before issue 15's upkeep (learned once, Otsu >= 25, no ceiling): P 0.943, R 0.394, F 0.555
+// against MOG2's 0.642 (reproduce: camera.background.update_rate 0, camera.lighting.compensate
+// false, camera.threshold.otsu_ceiling 254). Measured with the shipped defaults: P 0.932,
+// R 0.624, F 0.748. The defaults must beat MOG2 with its defaults, side by side in this run, and
+// no frame of this sequence (no lighting change in it) may be blind.
+TEST(CdnetHighway, ShippedDefaultsBeatMog2) {
+  const std::string dir = data_dir();
+  if (dir.empty() || !std::ifstream(dir + "/temporalROI.txt")) {
+    FAIL() << "CDnet highway data not found under $CELLGUARD_SHARED_DATA (" << dir << ")";
+  }
+  int first = 0;
+  int last = 0;
+  {
+    std::ifstream t(dir + "/temporalROI.txt");
+    ASSERT_TRUE(t >> first >> last);
+  }
+  const cv::Mat roi = cv::imread(dir + "/ROI.bmp", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(roi.empty());
+  const camera::CameraParams p{};
+  ASSERT_TRUE(p.validate().ok());
+  RunResult res;
+  run_sequence(dir, p, roi, first, last, true, res);
+  if (HasFatalFailure()) {
+    return;
+  }
+  std::printf("CDnet baseline/highway, frames %d-%d, shipped defaults (no --config)\n", first, last);
+  std::printf("  %-34s precision %.4f  recall %.4f  F %.4f  blind frames %d\n", "cellguard defaults",
+              res.ours.precision(), res.ours.recall(), res.ours.f(), res.blind);
+  std::printf("  %-34s precision %.4f  recall %.4f  F %.4f\n", "OpenCV MOG2 (defaults)", res.mog2.precision(),
+              res.mog2.recall(), res.mog2.f());
+  RecordProperty("defaults_f", std::to_string(res.ours.f()));
+  RecordProperty("mog2_f", std::to_string(res.mog2.f()));
+  EXPECT_EQ(res.scored, last - first + 1);
+  EXPECT_EQ(res.blind, 0);
+  EXPECT_GT(res.ours.f(), res.mog2.f());
+}

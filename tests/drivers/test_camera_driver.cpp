@@ -12,7 +12,8 @@
 
 #include "camera_test_util.hpp"
 #include "cellguard/camera/camera_driver.hpp"
-#include "cellguard/driver_common/clock.hpp"
+#include "cellguard/camera/synthetic_source.hpp"
+#include "cellguard/rt/clock.hpp"
 #include "cellguard/driver_common/shm_frames.hpp"
 #include "cellguard/sim/camera_renderer.hpp"
 
@@ -74,7 +75,7 @@ bool wait_for(Pred pred, int timeout_ms = 5000) {
 // mutex because the test thread changes the script while the driver thread grabs.
 class ScriptedSource final : public camera::FrameSource {
  public:
-  enum class Mode { kGood, kEmpty, kFrozen, kReadError, kNothing };
+  enum class Mode { kGood, kEmpty, kFrozen, kReadError, kNothing, kHalfDark };
   explicit ScriptedSource(const core::CameraModel& cam) {
     sim::CameraRenderOptions ro;
     ro.noise_sigma = 2.0;
@@ -98,7 +99,7 @@ class ScriptedSource final : public camera::FrameSource {
     ++opens_;
     if (open_failures_ > 0) {
       --open_failures_;
-      error_ = "scripted open failure";
+      set_error("scripted open failure");
       return false;
     }
     return true;
@@ -107,7 +108,7 @@ class ScriptedSource final : public camera::FrameSource {
   camera::GrabStatus grab(camera::Frame& out) override {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
     std::lock_guard<std::mutex> lk(m_);
-    out.stamp_ns = driver_common::monotonic_now_ns();
+    out.stamp_ns = rt::monotonic_now_ns();
     out.index = ++index_;
     switch (mode_) {
       case Mode::kGood:
@@ -124,16 +125,21 @@ class ScriptedSource final : public camera::FrameSource {
         last_.copyTo(out.image);
         return camera::GrabStatus::kFrame;
       case Mode::kReadError:
-        error_ = "scripted read failure";
+        set_error("scripted read failure");
         return camera::GrabStatus::kError;
       case Mode::kNothing:
         return camera::GrabStatus::kNoFrame;
+      case Mode::kHalfDark: {  // one of the lights off over the left half: no global gain explains it
+        renderer_.render(scene_, out.image);
+        cv::Mat left = out.image(cv::Rect(0, 0, out.image.cols / 2, out.image.rows));
+        left.convertTo(left, -1, 0.5);
+        return camera::GrabStatus::kFrame;
+      }
     }
     return camera::GrabStatus::kError;
   }
   [[nodiscard]] bool live() const override { return true; }
   [[nodiscard]] const std::string& describe() const override { return name_; }
-  [[nodiscard]] const std::string& error() const override { return error_; }
 
  private:
   std::mutex m_;
@@ -145,7 +151,6 @@ class ScriptedSource final : public camera::FrameSource {
   sim::Scene scene_{};
   cv::Mat last_;
   std::string name_{"scripted"};
-  std::string error_;
 };
 
 struct ScriptedRig {
@@ -322,7 +327,7 @@ TEST(CameraDriver, SharedMemoryWriterDiesAndRestarts_SR01) {
     cv::Mat img;
     while (writing.load() && !quit.load()) {
       r.render(s, img);
-      (void)w.write({kW, kH, driver_common::PixelFormat::kGray8, driver_common::monotonic_now_ns(), 0}, img.data,
+      (void)w.write({kW, kH, driver_common::PixelFormat::kGray8, rt::monotonic_now_ns(), 0}, img.data,
                     img.total());
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
@@ -403,4 +408,23 @@ TEST(CameraDriver, InitRejectsMissingSourceAndBadParams_SR09) {
   EXPECT_FALSE(driver.init(p, cam, camera::make_frame_source("shm:x", {}, err), sink, status).ok());
   EXPECT_FALSE(driver.start());
   EXPECT_EQ(driver.step(), camera::StepResult::kEnded);
+}
+
+TEST(CameraDriver, UnexplainedLightingChangeIsNotReadyAndFlaggedThenRecovers_SR01) {
+  ScriptedRig rig;
+  for (int i = 0; i < 6; ++i) rig.driver.step();  // open + learning (3 frames) + a good frame
+  ASSERT_FALSE(rig.driver.pipeline().learning());
+  EXPECT_EQ(rig.status.health(), DriverHealth::kOk);
+  rig.src->set_mode(ScriptedSource::Mode::kHalfDark);
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_EQ(rig.driver.step(), camera::StepResult::kProcessed);
+    EXPECT_EQ(rig.status.health(), DriverHealth::kNotReady) << i;
+    EXPECT_EQ(rig.status.reason(), DriverReason::kLightingUnknown) << i;
+    EXPECT_NE(rig.driver.last_record().flags & core::kObstacleLearning, 0U) << i;  // blind: the loop stops
+  }
+  EXPECT_STREQ(driver_common::to_string(DriverReason::kLightingUnknown), "lighting change not explained by a gain");
+  rig.src->set_mode(ScriptedSource::Mode::kGood);
+  ASSERT_EQ(rig.driver.step(), camera::StepResult::kProcessed);
+  EXPECT_EQ(rig.status.health(), DriverHealth::kOk);
+  EXPECT_EQ(rig.driver.last_record().flags, core::kObstacleFlagNone);
 }

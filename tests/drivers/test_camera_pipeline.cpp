@@ -49,6 +49,14 @@ struct Rig {
     t_ns += 33'333'333;
     return pipe.process(img, t_ns, out);
   }
+  /// Renders s, lets edit change the image (a light the renderer cannot model), processes it.
+  template <class F>
+  camera::ProcessResult feed_edited(const sim::Scene& s, F&& edit) {
+    renderer.render(s, img);
+    edit(img);
+    t_ns += 33'333'333;
+    return pipe.process(img, t_ns, out);
+  }
   void learn(const sim::Scene& s) {
     for (std::uint32_t i = 0; i < params.background_frames; ++i) {
       feed(s);
@@ -380,4 +388,158 @@ TEST(VisionPipeline, InitRejectsBadParamsAndUnreadyCamera_SR09) {
   calib = camera::default_calibration(kW, kH);
   calib.camera_from_world(1, 3) = std::nan("");
   EXPECT_FALSE(bad.init(calib.intrinsics, calib.camera_from_world).ok());
+}
+
+// ---- background upkeep and lighting (issue 15 item 3; README "Background upkeep and lighting") ----
+// Oracle: the scene's geometry (the mat's true footprint) and the scripted light, never the
+// pipeline's own output.
+
+namespace {
+// One obstacle, where the mat truly is, with its true size (the footprint accuracy of
+// FootprintOnTheFloorIsInWorldMetres), and the frame trusted (not blind).
+void expect_the_mat(const Rig& rig, const core::Vec3& c, double size_m, const std::string& what) {
+  EXPECT_EQ(rig.out.flags & (core::kObstacleLearning | core::kObstacleFrameBad), 0U) << what;
+  ASSERT_EQ(rig.out.count, 1U) << what;
+  const auto& o = rig.out.obstacles[0];
+  EXPECT_NEAR(o.center_m.x, c.x, 0.02) << what;
+  EXPECT_NEAR(o.center_m.y, c.y, 0.02) << what;
+  EXPECT_NEAR(o.length_m, size_m, 0.03) << what;  // a phantom grown from the floor would be far larger
+  EXPECT_NEAR(o.width_m, size_m, 0.03) << what;
+}
+}  // namespace
+
+TEST(VisionPipelineLighting, GlobalStepsAndRampsKeepTheObjectAndMakeNoPhantom_SR06) {
+  Rig rig(Rig::small_learning(), test::default_camera(kW, kH), 3.0);
+  rig.learn(test::empty_scene(90));
+  const auto b = rig.below();
+  const core::Vec3 c{b.x + 0.2, b.y - 0.1, 0.0};
+  auto with_mat = [&](double gain) {
+    auto s = test::empty_scene(90, gain);
+    s.add(mat_on_floor(c.x, c.y, 0.3, 0.3, 200));
+    return s;
+  };
+  rig.feed(with_mat(1.0));
+  expect_the_mat(rig, c, 0.3, "before");
+  // Steps: a light off (0.6: the issue's dimming), back on, brighter (1.4); then a 1 s ramp
+  // down to 0.7 and back up to 1.2. The mat is in view throughout.
+  std::vector<double> gains;
+  for (double g : {0.6, 1.0, 1.4}) {
+    for (int i = 0; i < 20; ++i) gains.push_back(g);
+  }
+  for (int i = 1; i <= 30; ++i) gains.push_back(1.4 + (0.7 - 1.4) * i / 30.0);
+  for (int i = 1; i <= 30; ++i) gains.push_back(0.7 + (1.2 - 0.7) * i / 30.0);
+  for (int i = 0; i < 20; ++i) gains.push_back(1.2);
+  std::size_t corrected = 0;
+  for (std::size_t i = 0; i < gains.size(); ++i) {
+    const auto r = rig.feed(with_mat(gains[i]));
+    EXPECT_FALSE(r.lighting_unknown) << i;
+    corrected += r.gain != 1.0 ? 1U : 0U;
+    expect_the_mat(rig, c, 0.3, "frame " + std::to_string(i) + " gain " + std::to_string(gains[i]));
+  }
+  EXPECT_GE(corrected, 4U);  // every step and the ramps were measured and applied
+  // The background followed the light: the floor reads 90 * 1.2 = 108.
+  const auto floor_px = rig.cam.project(Eigen::Vector3d(b.x - 0.3, b.y + 0.2, 0.0));
+  ASSERT_TRUE(floor_px.has_value());
+  EXPECT_NEAR(rig.pipe.background().at<std::uint8_t>(static_cast<int>(floor_px->y() / 2), static_cast<int>(floor_px->x() / 2)),
+              108.0, 3.0);
+}
+
+TEST(VisionPipelineLighting, WithoutCompensationADimmedFloorIsOneGiantBlob) {
+  // The defect the compensation removes (the issue's permanent phantom), shown on the same
+  // scene: the frame is then blind (global_fraction), never one giant "obstacle" reported as trusted.
+  auto p = Rig::small_learning();
+  p.lighting_compensate = false;
+  Rig rig(p, test::default_camera(kW, kH), 3.0);
+  rig.learn(test::empty_scene(90));
+  const auto r = rig.feed(test::empty_scene(90, 0.6));
+  EXPECT_TRUE(r.lighting_unknown);
+  EXPECT_NE(rig.out.flags & core::kObstacleLearning, 0U);
+  p.lighting_global_fraction = 1.0;  // and with the share check off too: the phantom itself
+  Rig bare(p, test::default_camera(kW, kH), 3.0);
+  bare.learn(test::empty_scene(90));
+  bare.feed(test::empty_scene(90, 0.6));
+  ASSERT_GE(bare.out.count, 1U);
+  EXPECT_GT(bare.out.obstacles[0].length_m, 1.0);
+}
+
+TEST(VisionPipelineLighting, AChangeNoGainExplainsIsBlindUntilExplained_SR01) {
+  Rig rig(Rig::small_learning(), test::default_camera(kW, kH), 3.0);
+  const auto floor = test::empty_scene(90);
+  rig.learn(floor);
+  // One of the lights off on the left half only: no single gain explains it.
+  auto half_dark = [](cv::Mat& img) {
+    cv::Mat left = img(cv::Rect(0, 0, img.cols / 2, img.rows));
+    left.convertTo(left, -1, 0.5);
+  };
+  for (int i = 0; i < 60; ++i) {
+    const auto r = rig.feed_edited(floor, half_dark);
+    EXPECT_TRUE(r.lighting_unknown) << i;  // blind every frame: the change is never learned in
+    EXPECT_NE(rig.out.flags & core::kObstacleLearning, 0U) << i;
+  }
+  EXPECT_EQ(rig.pipe.lighting_unknown_frames(), 60U);
+  EXPECT_NEAR(cv::mean(rig.pipe.background())[0], 90.0, 1.0);  // nothing of it was learned
+  // The light comes back: trusted again, nothing in view.
+  const auto r = rig.feed(floor);
+  EXPECT_FALSE(r.lighting_unknown);
+  EXPECT_EQ(rig.out.flags, core::kObstacleFlagNone);
+  EXPECT_EQ(rig.out.count, 0U);
+}
+
+TEST(VisionPipelineLighting, AnObjectStandingStillIsNeverLearned) {
+  auto p = Rig::small_learning();
+  p.background_update_rate = 0.2;  // fast: a plain running average absorbs it within ~20 frames
+  Rig rig(p, test::default_camera(kW, kH), 3.0);
+  rig.learn(test::empty_scene(90));
+  const auto b = rig.below();
+  auto s = test::empty_scene(90);
+  s.add(mat_on_floor(b.x, b.y, 0.25, 0.25, 150));
+  for (int i = 0; i < 300; ++i) {
+    rig.feed(s);
+  }
+  expect_the_mat(rig, b, 0.25, "after 300 frames (10 s) standing still");
+  // The background under the mat is still the floor (a plain running average at this rate would
+  // have moved it to the mat's 150 within a second).
+  const auto px = rig.cam.project(Eigen::Vector3d(b.x, b.y, 0.0));
+  ASSERT_TRUE(px.has_value());
+  EXPECT_NEAR(rig.pipe.background().at<std::uint8_t>(static_cast<int>(px->y() / 2), static_cast<int>(px->x() / 2)), 90.0, 3.0);
+}
+
+TEST(VisionPipelineLighting, SlowChangesWhereNothingIsDetectedAreLearned) {
+  // A patch of floor brightening slowly (sun on the floor: 90 -> 140 over 500 frames, 0.1 grey
+  // a frame) is not an object: the selective update follows it; learned once, it becomes an
+  // obstacle of contrast 50.
+  const auto run = [](double rate) {
+    auto p = Rig::small_learning();
+    p.background_update_rate = rate;
+    Rig rig(p, test::default_camera(kW, kH), 3.0);
+    rig.learn(test::empty_scene(90));
+    const auto b = rig.below();
+    for (int i = 0; i <= 500; ++i) {
+      auto s = test::empty_scene(90);
+      s.add(mat_on_floor(b.x, b.y, 0.3, 0.3, static_cast<std::uint8_t>(90 + i / 10)));
+      rig.feed(s);
+    }
+    return rig.out.count;
+  };
+  EXPECT_EQ(run(0.02), 0U);
+  EXPECT_EQ(run(0.0), 1U);
+}
+
+TEST(VisionPipelineLighting, OtsuCeilingKeepsTheWeakerOfTwoObjects) {
+  // Otsu on a frame with a high- and a low-contrast object splits between them and drops the
+  // weak one (the issue's crate at 30 against a split at 32); the ceiling keeps both.
+  const auto run = [](double ceiling) {
+    auto p = Rig::small_learning();
+    p.otsu_ceiling = ceiling;
+    Rig rig(p, test::default_camera(kW, kH), 3.0);
+    rig.learn(test::empty_scene(90));
+    const auto b = rig.below();
+    auto s = test::empty_scene(90);
+    s.add(mat_on_floor(b.x - 0.3, b.y, 0.3, 0.3, 130));  // contrast 40
+    s.add(mat_on_floor(b.x + 0.3, b.y, 0.4, 0.4, 250));  // contrast 160
+    rig.feed(s);
+    return rig.out.count;
+  };
+  EXPECT_EQ(run(camera::CameraParams{}.otsu_ceiling), 2U);
+  EXPECT_EQ(run(254.0), 1U);
 }

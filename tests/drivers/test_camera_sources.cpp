@@ -12,6 +12,7 @@
 #include "camera_test_util.hpp"
 #include "cellguard/camera/calibration.hpp"
 #include "cellguard/camera/frame_source.hpp"
+#include "cellguard/camera/synthetic_source.hpp"
 #include "cellguard/driver_common/shm_frames.hpp"
 
 using namespace cellguard;
@@ -60,7 +61,7 @@ TEST(FrameSources, ImagePatternMatchingNothingIsAClearError) {
   const auto dir = test::scratch_dir("nomatch");
   auto s = make(dir + "/in%06d.jpg");
   EXPECT_FALSE(s->open());
-  EXPECT_NE(s->error().find("matches no file"), std::string::npos) << s->error();
+  EXPECT_NE(std::string(s->error()).find("matches no file"), std::string::npos) << s->error();
 }
 
 TEST(FrameSources, ImageSequenceKeepsTheInputNumberingAndEnds) {
@@ -99,7 +100,7 @@ TEST(FrameSources, CorruptImageInASequenceIsAnEmptyFrameWithAReason) {
   ASSERT_EQ(s->grab(f), GrabStatus::kFrame);
   EXPECT_TRUE(f.image.empty());
   EXPECT_EQ(f.index, 2U);
-  EXPECT_NE(s->error().find("unreadable"), std::string::npos);
+  EXPECT_NE(std::string(s->error()).find("unreadable"), std::string::npos);
   ASSERT_EQ(s->grab(f), GrabStatus::kFrame);
   EXPECT_TRUE(f.image.empty());
   EXPECT_EQ(s->grab(f), GrabStatus::kEnd);
@@ -108,7 +109,7 @@ TEST(FrameSources, CorruptImageInASequenceIsAnEmptyFrameWithAReason) {
 TEST(FrameSources, MissingVideoFileIsAClearError) {
   auto s = make("/nonexistent/dir/video.avi");
   EXPECT_FALSE(s->open());
-  EXPECT_EQ(s->error(), "no such file");
+  EXPECT_STREQ(s->error(), "no such file");
 }
 
 TEST(FrameSources, CorruptVideoFileFailsCleanly) {
@@ -118,12 +119,12 @@ TEST(FrameSources, CorruptVideoFileFailsCleanly) {
   for (const char* name : {"/bad.avi", "/bad.mp4"}) {
     auto s = make(dir + name);
     if (!s->open()) {
-      EXPECT_FALSE(s->error().empty());
+      EXPECT_NE(s->error()[0], '\0');
       continue;
     }
     camera::Frame f;
     EXPECT_EQ(s->grab(f), GrabStatus::kError) << name;  // opened but nothing decodes
-    EXPECT_FALSE(s->error().empty());
+    EXPECT_NE(s->error()[0], '\0');
   }
 }
 
@@ -153,7 +154,7 @@ TEST(FrameSources, VideoFileRoundTrip) {
 TEST(FrameSources, AbsentDeviceAndBrokenPipelineFailToOpenWithoutCrashing) {
   auto dev = make("/dev/video97");
   EXPECT_FALSE(dev->open());
-  EXPECT_FALSE(dev->error().empty());
+  EXPECT_NE(dev->error()[0], '\0');
   camera::Frame f;
   EXPECT_EQ(dev->grab(f), GrabStatus::kError);  // grabbing a closed device is an error, not UB
   auto gst = make("gst:no_such_element_xyz ! appsink");
@@ -244,55 +245,6 @@ TEST(FrameSources, SyntheticSourceRendersTheScenesItIsGiven) {
   EXPECT_EQ(s->grab(f), GrabStatus::kEnd);
   auto nofn = camera::make_synthetic_source(cam, nullptr, opt);
   EXPECT_FALSE(nofn->open());
-}
-
-TEST(Calibration, FileRoundTripAndBadFiles_SR09) {
-  const auto dir = test::scratch_dir("calib");
-  const auto ref = camera::default_calibration(640, 480);
-  {
-    cv::FileStorage fs(dir + "/good.yaml", cv::FileStorage::WRITE);
-    cv::Mat k = (cv::Mat_<double>(3, 3) << 550, 0, 319.5, 0, 551, 239.5, 0, 0, 1);
-    cv::Mat d = (cv::Mat_<double>(1, 5) << -0.1, 0.01, 0.001, -0.002, 0.0005);
-    cv::Mat t(4, 4, CV_64F);
-    for (int r = 0; r < 4; ++r) {
-      for (int c = 0; c < 4; ++c) {
-        t.at<double>(r, c) = ref.camera_from_world(r, c);
-      }
-    }
-    fs << "image_width" << 640 << "image_height" << 480 << "camera_matrix" << k << "distortion_coefficients" << d
-       << "camera_from_world" << t;
-  }
-  camera::Calibration c;
-  std::string err;
-  ASSERT_TRUE(camera::load_calibration(dir + "/good.yaml", c, err)) << err;
-  EXPECT_EQ(c.intrinsics.fy, 551.0);
-  EXPECT_EQ(c.intrinsics.dist[4], 0.0005);
-  EXPECT_EQ(c.intrinsics.width, 640);
-  EXPECT_EQ(c.camera_from_world(2, 2), -1.0);
-  core::CameraModel m;
-  EXPECT_TRUE(m.init(c.intrinsics, c.camera_from_world).ok());
-
-  {  // NaN in the camera matrix: loads, but the camera model refuses it.
-    cv::FileStorage fs(dir + "/nan.yaml", cv::FileStorage::WRITE);
-    cv::Mat k = (cv::Mat_<double>(3, 3) << std::nan(""), 0, 319.5, 0, 551, 239.5, 0, 0, 1);
-    cv::Mat t = cv::Mat::eye(4, 4, CV_64F);
-    fs << "image_width" << 640 << "image_height" << 480 << "camera_matrix" << k << "camera_from_world" << t;
-  }
-  ASSERT_TRUE(camera::load_calibration(dir + "/nan.yaml", c, err)) << err;
-  const auto st = m.init(c.intrinsics, c.camera_from_world);
-  EXPECT_FALSE(st.ok());
-  EXPECT_EQ(st.code, core::StatusCode::kNonFinite);
-
-  {
-    cv::FileStorage fs(dir + "/nok.yaml", cv::FileStorage::WRITE);
-    fs << "image_width" << 640;
-  }
-  EXPECT_FALSE(camera::load_calibration(dir + "/nok.yaml", c, err));
-  EXPECT_NE(err.find("camera_matrix"), std::string::npos) << err;
-  write_garbage(dir + "/garbage.yaml", 3000);
-  EXPECT_FALSE(camera::load_calibration(dir + "/garbage.yaml", c, err));
-  EXPECT_FALSE(camera::load_calibration(dir + "/missing.yaml", c, err));
-  EXPECT_NE(err.find("cannot open"), std::string::npos) << err;
 }
 
 TEST(Calibration, DefaultIsThePaperPoseInAZUpWorld) {

@@ -118,6 +118,84 @@ TEST(HilJudge, RobotThroughAnObstacleIsOneCollision) {
   EXPECT_FALSE(c->pass);
 }
 
+// ISO/TS 15066 SSM promises a robot at standstill at contact, not that no contact happens: a
+// contact with the robot at rest (every sample of the episode at <= 1 mm/s, from the applied
+// motion) is counted apart from a collision (the robot moving in the contact) and fails too,
+// unless the scenario allows it with a reason. The oracle is the scripted geometry: a ball of
+// radius 0.1 m rolling at 0.125 m/s from 0.5 m beside the TCP (tool radius 0.05) touches it at
+// t = (0.5 - 0.15) / 0.125 = 2.8 s and stays there.
+const char* kBallRollsIntoTheTcp =
+    "obstacles:\n  - name: ball\n    shape: sphere\n    radius_m: 0.1\n"
+    "    path: [{t_s: 0, at_m: [0.5, -1, 0.4]}, {t_s: 4, at_m: [0.0, -1, 0.4]}]\n";
+
+TEST(HilJudge, AContactWithTheRobotAtRestIsCountedApartAndFailsUnlessAllowed) {
+  const Timeline rest = straight_run(0.0, 6.0);  // the TCP stands at (0, -1, 0.4)
+  const JudgeResult r =
+      hil::judge(scenario(std::string(kBallRollsIntoTheTcp) + "expect: {hazard: none, e2e_latency_p99: off}\n"), rest,
+                 hil::JudgeConfig{});
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.contacts_at_rest, 1);
+  ASSERT_TRUE(r.first_contact_at_rest_s.has_value());
+  EXPECT_NEAR(*r.first_contact_at_rest_s, 2.8, 0.003);
+  EXPECT_EQ(r.first_contact_at_rest_with, "ball");
+  const Check* c = find(r, "contacts_at_rest");
+  ASSERT_NE(c, nullptr);
+  EXPECT_FALSE(c->pass);  // not allowed by default
+  const Check* coll = find(r, "collisions");
+  ASSERT_NE(coll, nullptr);
+  EXPECT_TRUE(coll->pass);
+  EXPECT_FALSE(r.pass);
+  // Allowed with a reason: the same contact passes, still counted and reported.
+  const JudgeResult a = hil::judge(
+      scenario(std::string(kBallRollsIntoTheTcp) +
+               "expect: {hazard: none, e2e_latency_p99: off, contact_at_rest: {allowed: true, reason: rolls in}}\n"),
+      rest, hil::JudgeConfig{});
+  EXPECT_EQ(a.contacts_at_rest, 1);
+  EXPECT_EQ(a.collisions, 0);
+  const Check* ca = find(a, "contacts_at_rest");
+  ASSERT_NE(ca, nullptr);
+  EXPECT_TRUE(ca->pass);
+  EXPECT_NE(ca->detail.find("rolls in"), std::string::npos);
+  EXPECT_TRUE(a.pass);
+  const nlohmann::json j = a.to_json();
+  EXPECT_EQ(j["contacts_at_rest"], 1);
+  EXPECT_EQ(j["first_contact_at_rest_with"], "ball");
+}
+
+TEST(HilJudge, AContactWhileTheRobotMovesIsACollisionEvenWhereRestIsAllowed) {
+  const std::string allowed =
+      "expect: {hazard: none, e2e_latency_p99: off, contact_at_rest: {allowed: true, reason: rolls in}}\n";
+  // The TCP creeps at 2 mm/s (above the 1 mm/s standstill threshold) into the same ball.
+  const JudgeResult creep = hil::judge(scenario(std::string(kBallRollsIntoTheTcp) + allowed), straight_run(0.002, 6.0),
+                                       hil::JudgeConfig{});
+  EXPECT_EQ(creep.collisions, 1);
+  EXPECT_EQ(creep.contacts_at_rest, 0);
+  EXPECT_FALSE(creep.pass);
+  // At rest when the ball arrives (2.8 s), then the robot starts moving inside the contact at
+  // 3.0 s: the episode is a contact at rest and then a collision.
+  Timeline tl = straight_run(0.0, 6.0);
+  for (RobotSample& rs : tl.robot) {
+    const double t = static_cast<double>(rs.t_ns - kT0) * 1e-9;
+    if (t > 3.0) {
+      rs.pos_m.y() = -1.0 + 0.05 * (t - 3.0);
+      rs.vel_mps = {0.0, 0.05, 0.0};
+    }
+  }
+  const JudgeResult late = hil::judge(scenario(std::string(kBallRollsIntoTheTcp) + allowed), tl, hil::JudgeConfig{});
+  EXPECT_EQ(late.contacts_at_rest, 1);
+  EXPECT_EQ(late.collisions, 1);
+  ASSERT_TRUE(late.first_collision_s.has_value());
+  EXPECT_NEAR(*late.first_collision_s, 3.0, 0.003);
+  EXPECT_FALSE(late.pass);
+  // A robot whose logged velocity is 0 but whose position steps (the applied motion) is moving.
+  Timeline jump = straight_run(0.0, 6.0);
+  for (RobotSample& rs : jump.robot) {
+    if (static_cast<double>(rs.t_ns - kT0) * 1e-9 > 3.0) rs.pos_m.y() = -0.99;
+  }
+  const JudgeResult j = hil::judge(scenario(std::string(kBallRollsIntoTheTcp) + allowed), jump, hil::JudgeConfig{});
+  EXPECT_EQ(j.collisions, 1);
+}
+
 TEST(HilJudge, PrimitivesBelowTheWorkingPlaneAreOutOfReach) {
   const Scenario s = scenario("obstacles:\n  - {name: low, shape: box, size_m: [0.2, 0.2, 0.3], path: [0, 0, -0.5]}\n"
                               "expect: {hazard: none, e2e_latency_p99: off}\n");
@@ -358,6 +436,217 @@ std::string temp_path(const std::string& name) {
       .string();
 }
 
+// ---- SSM against the truth (SR-03) ---------------------------------------------------------------
+
+/// A person far beside the path whose right hand rests at (0, 0.5, 0.4) on the robot's line:
+/// the hand sphere (r 0.05) is what the TCP ball (r 0.05) meets first.
+const char* kHandOnThePath =
+    "people:\n  - name: op\n    facing_deg: 180\n    torso: [2.0, 0.5, 0.35]\n    head: [2.0, 0.5, 0.82]\n"
+    "    hand_right: [0.0, 0.5, 0.4]\n"
+    "expect: {hazard: none, e2e_latency_p99: off, collisions: 1000}\n";
+
+hil::JudgeConfig ssm_config(hil::HumanSpeed model) {
+  hil::JudgeConfig c;
+  c.ssm.tool_radius_m = 0.05;
+  c.human_speed = model;
+  return c;
+}
+
+TEST(HilSsm, ARobotClosingInsideSpIsAViolationForBothModels_SR03) {
+  const Scenario s = scenario(kHandOnThePath);
+  const JudgeResult r = hil::judge(s, straight_run(0.25, 8.0), ssm_config(hil::HumanSpeed::kMeasured));
+  ASSERT_TRUE(r.ssm.people);
+  EXPECT_GE(r.ssm.robot_primitives, 1U);
+  // Measured (the hand is still): S_p(0.25) = 0.25 * 0.05 + 0.25^2 / 4 + 0.17 = 0.198 m; the
+  // separation to the hand is 0.5 - y - 0.1, so the robot closes inside S_p from y = 0.202 to
+  // the hand (y = 0.5); through it and beyond, moving away, S_p is 0.17 - 0.25 (0.05 + 0.0625)
+  // = 0.142 m until y = 0.742: 0.54 m at 0.25 m/s = 2.16 s.
+  EXPECT_NEAR(r.ssm.measured.violation_ms, 2160.0, 40.0);
+  // Constant (ISO 13855): 2.0 m/s below 0.5 m: S_p = 2.0 (0.05 + 0.125) + 0.198 = 0.548 > 0.5,
+  // so from the moment the separation drops below 0.5 m (y = -0.1); beyond the hand, moving
+  // away, S_p = 0.35 + 0.142 = 0.492 m until y = 1.092, after the run's end (y = 1.0): 4.4 s.
+  EXPECT_NEAR(r.ssm.constant.violation_ms, 4400.0, 40.0);
+  EXPECT_GT(r.ssm.constant.worst_deficit_m, 0.5);  // through the hand: contact and beyond
+  EXPECT_NE(r.ssm.constant.worst_pair.find("op:arm"), std::string::npos) << r.ssm.constant.worst_pair;
+  const Check* c = find(r, "ssm_violation_ms");
+  ASSERT_NE(c, nullptr);
+  EXPECT_TRUE(c->judged);
+  EXPECT_FALSE(c->pass);
+  EXPECT_DOUBLE_EQ(c->value, r.ssm.measured.violation_ms);  // the cell's model decides
+  EXPECT_FALSE(r.pass);
+}
+
+TEST(HilSsm, AStandingRobotNeverViolatesARetreatingOneOnlyUntilItCanStopInTime_SR03) {
+  const Scenario s = scenario(kHandOnThePath);
+  // Standing 0.05 m from the hand: inside every S_p, but at rest (what a stop ends in).
+  Timeline still = straight_run(0.0, 4.0);
+  for (RobotSample& rs : still.robot) rs.pos_m.y() = 0.35;
+  JudgeResult r = hil::judge(s, still, ssm_config(hil::HumanSpeed::kConstant));
+  EXPECT_EQ(r.ssm.constant.violation_ms, 0.0);
+  EXPECT_EQ(r.ssm.measured.violation_ms, 0.0);
+  // Moving away from the hand (-y) at 0.25 m/s from right beside it (separation 0.05 + 0.25 t):
+  // a stop now would take T_s = 0.125 s, the point backing off 0.25 (0.05 + 0.0625) = 0.028 m
+  // meanwhile. Measured (the hand is still): S_p = 0.17 - 0.028 = 0.142 m, inside until
+  // t = 0.369 s. Constant: the hand may close at 2.0 m/s (0.35 m): S_p = 0.492 m, until 1.768 s.
+  Timeline away = straight_run(-0.25, 4.0);
+  for (RobotSample& rs : away.robot) rs.pos_m.y() += 1.35;
+  r = hil::judge(s, away, ssm_config(hil::HumanSpeed::kConstant));
+  EXPECT_NEAR(r.ssm.measured.violation_ms, 369.0, 6.0);
+  EXPECT_NEAR(r.ssm.constant.violation_ms, 1768.0, 6.0);
+  // The same retreat from 0.55 m: the constant S_p there (1.6 m/s beyond 0.5 m) is 0.422 m.
+  Timeline far = straight_run(-0.25, 4.0);
+  for (RobotSample& rs : far.robot) rs.pos_m.y() += 0.85;
+  r = hil::judge(s, far, ssm_config(hil::HumanSpeed::kConstant));
+  EXPECT_EQ(r.ssm.constant.violation_ms, 0.0);
+  EXPECT_EQ(r.ssm.measured.violation_ms, 0.0);
+  const Check* c = find(r, "ssm_violation_ms");
+  ASSERT_NE(c, nullptr);
+  EXPECT_TRUE(c->pass);
+}
+
+TEST(HilSsm, ProtectiveDistanceIsTheStopOfARobotBrakingAlongItsPath_SR03) {
+  // The judge's S_p against a step-by-step simulation of the stop (the simulated robot's rule:
+  // the velocity moves towards 0 by at most a dt per step, i.e. along its path) and of a human
+  // closing at v_h: the separation left at rest must be exactly C + Z_d + Z_r.
+  hil::SsmJudgeTerms t;
+  const Eigen::Vector3d u(1.0, 0.0, 0.0);  // robot -> human
+  for (const Eigen::Vector3d& v0 : {Eigen::Vector3d(0.3, 0.9, 0.0), Eigen::Vector3d(0.25, 0.0, 0.0),
+                                    Eigen::Vector3d(-0.2, 0.5, 0.1), Eigen::Vector3d(0.05, -1.0, 0.0)}) {
+    for (const double v_h : {0.0, 1.0, 1.6}) {
+      const double dt = 1e-6;
+      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      Eigen::Vector3d v = v0;
+      double human = 0.0;
+      double time = 0.0;
+      for (; time < t.t_r_s; time += dt) {
+        p += v * dt;
+        human += v_h * dt;
+      }
+      while (v.norm() > 0.0) {
+        const double dv = t.a_mps2 * dt;
+        v = v.norm() <= dv ? Eigen::Vector3d::Zero() : Eigen::Vector3d(v - v.normalized() * dv);
+        p += v * dt;
+        human += v_h * dt;
+      }
+      const double needed = human + p.dot(u) + t.c_m + t.z_d_m + t.z_r_m;
+      EXPECT_NEAR(hil::protective_distance(v_h, v0, u, t), needed, 1e-5) << v0.transpose() << " v_h " << v_h;
+    }
+  }
+  // Mostly across the human (0.9 m/s) with a small closing part (0.3 m/s): the stop takes
+  // |v| / a = 0.47 s, not 0.15 s, in which a 1.6 m/s human closes 0.76 m.
+  EXPECT_GT(hil::protective_distance(1.6, Eigen::Vector3d(0.3, 0.9, 0.0), u, t), 1.09);
+}
+
+TEST(HilSsm, EveryLinkOfTheTrajectoryLogIsJudgedWithItsOwnSpeed_SR03) {
+  const Scenario s = scenario(kHandOnThePath);
+  // The TCP stands far away; a link of the robot sweeps its free end along +y towards the hand.
+  Timeline tl = straight_run(0.0, 5.6);  // the link's end travels from y = -1.0 to 0.4
+  for (std::size_t i = 0; i < tl.robot.size(); ++i) {
+    RobotSample& rs = tl.robot[i];
+    rs.pos_m = {0.0, -1.5, 0.4};
+    rs.link_count = 1;
+    rs.links[0].a_m = {0.0, -1.5, 0.4};
+    rs.links[0].b_m = {0.0, -1.0 + 0.25 * 0.002 * static_cast<double>(i), 0.4};
+    rs.links[0].radius_m = 0.05;
+  }
+  const JudgeResult r = hil::judge(s, tl, ssm_config(hil::HumanSpeed::kMeasured));
+  EXPECT_EQ(r.ssm.robot_primitives, 2U);  // the TCP ball and the link
+  // Inside the measured S_p (0.198 m) from y = 0.202 to the end at 0.4: 0.198 m at 0.25 m/s.
+  EXPECT_NEAR(r.ssm.measured.violation_ms, 792.0, 40.0);
+  EXPECT_NE(r.ssm.measured.worst_pair.find("link0"), std::string::npos) << r.ssm.measured.worst_pair;
+}
+
+TEST(HilSsm, MeasuredModelUsesTheHumansTrueClosingSpeed_SR03) {
+  // The hand comes at 1 m/s towards a robot creeping towards it at 0.02 m/s (just above the
+  // judge's closing epsilon): the measured S_p grows with the hand's true speed.
+  const Scenario s = scenario(
+      "people:\n  - name: op\n    facing_deg: 180\n    torso: [2.0, 0.5, 0.35]\n    head: [2.0, 0.5, 0.82]\n"
+      "    hand_right:\n      - {t_s: 0.0, at_m: [0.0, 2.5, 0.4]}\n      - {t_s: 4.0, at_m: [0.0, -1.5, 0.4]}\n"
+      "expect: {hazard: none, e2e_latency_p99: off, collisions: 1000}\n");
+  const JudgeResult slow = hil::judge(s, straight_run(0.02, 4.0), ssm_config(hil::HumanSpeed::kMeasured));
+  // Robot 0.02 m/s, hand 1 m/s: measured S_p = 1.0 (0.05 + 0.01) + 0.02 * 0.05 + 0.0001 + 0.17
+  // ~ 0.231 m (0.171 m if the hand stood still), the constant one 2.0 (0.06) + 0.171 = 0.291 m
+  // or more: the measured model is inside S_p for a shorter time.
+  EXPECT_GT(slow.ssm.measured.violation_ms, 0.0);
+  EXPECT_LT(slow.ssm.measured.violation_ms, slow.ssm.constant.violation_ms);
+  EXPECT_NEAR(slow.ssm.measured.worst_human_closing_mps, 1.0, 0.05);
+}
+
+// A narrow overhead camera 2 m above the working plane: it sees x in [-0.2, 0.2] there.
+bool narrow_overhead_camera(core::CameraModel& cam) {
+  core::CameraIntrinsics in;
+  in.fx = in.fy = 2000.0;
+  in.cx = 320.0;
+  in.cy = 240.0;
+  in.width = 640;
+  in.height = 480;
+  Eigen::Matrix4d cfw = Eigen::Matrix4d::Identity();
+  cfw(1, 1) = -1.0;  // looking down: camera z = -world z
+  cfw(2, 2) = -1.0;
+  cfw(2, 3) = 2.0;   // 2 m above the plane
+  return cam.init(in, cfw).ok();
+}
+
+TEST(HilJudge, InViewOnsetOfAHeadNeedsTheHeadInView) {
+  // The narrow overhead camera: the person's hand is in view, the head (within rho of the TCP)
+  // is not.
+  core::CameraModel cam;
+  ASSERT_TRUE(narrow_overhead_camera(cam));
+  const std::string people =
+      "people:\n  - name: op\n    facing_deg: 180\n    torso: [0.7, 0.0, 0.35]\n    head: [0.6, 0.0, 0.8]\n"
+      "    hand_right: [0.1, 0.1, 0.4]\n";
+  hil::JudgeConfig cfg;
+  cfg.camera = &cam;
+  const Scenario head = scenario(people + "expect: {e2e_latency_p99: off, reaction: {max_ms: 100, hazard_of: op, part: head, onset: in_view}}\n");
+  const JudgeResult rh = hil::judge(head, straight_run(0.25, 4.0), cfg);
+  EXPECT_FALSE(rh.hazard_onset_s.has_value()) << "the hand in view made the head count as seen";
+  const Scenario arm = scenario(people + "expect: {e2e_latency_p99: off, reaction: {max_ms: 100, hazard_of: op, part: arm, onset: in_view}}\n");
+  const JudgeResult ra = hil::judge(arm, straight_run(0.25, 4.0), cfg);
+  EXPECT_TRUE(ra.hazard_onset_s.has_value());
+}
+
+TEST(HilJudge, DangerIndexOnsetOfAHeadTheKinectTracksNeedsNoCamera) {
+  // The head strategy's trigger (core views.cpp) is a camera obstacle with the person's joints
+  // or a Kinect-only hazard: a head outside the overhead camera's image but on the skeleton
+  // stream is a hazard (two_people: anna's head at y = 0.35 projects beyond the image edge).
+  core::CameraModel cam;
+  ASSERT_TRUE(narrow_overhead_camera(cam));
+  hil::JudgeConfig cfg;
+  cfg.camera = &cam;
+  const std::string person =
+      "people:\n  - name: op\n    facing_deg: 180\n    torso: [0.7, 0.0, 0.35]\n    head: [0.6, 0.0, 0.8]\n";
+  const std::string expect =
+      "expect: {e2e_latency_p99: off, reaction: {max_ms: 100, hazard_of: op, part: head, onset: danger_index}}\n";
+  const JudgeResult tracked = hil::judge(scenario(person + expect), straight_run(0.25, 4.0), cfg);
+  ASSERT_TRUE(tracked.hazard_onset_s.has_value()) << "a head the Kinect tracks is a hazard without the camera";
+  EXPECT_GT(*tracked.hazard_onset_s, 0.5);  // within rho and DI > F only once the TCP is close enough
+  const JudgeResult hidden =
+      hil::judge(scenario(person + "    kinect_hidden: {from_s: 0.0, until_s: 4.0}\n" + expect), straight_run(0.25, 4.0), cfg);
+  EXPECT_FALSE(hidden.hazard_onset_s.has_value()) << "neither sensor sees the head";
+}
+
+TEST(HilRobotLog, ReadsTheLinkColumnsOfConvention3) {
+  const std::string p = (std::filesystem::temp_directory_path() / "cellguard_links.csv").string();
+  {
+    std::ofstream f(p);
+    f << "t_ns,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,planned_vx_mps,planned_vy_mps,planned_vz_mps,command,protective_stop,"
+         "speed_scale,override_seq,source_stamp_ns,rx_ns,cap0_ax,cap0_ay,cap0_az,cap0_bx,cap0_by,cap0_bz,cap0_r,"
+         "cap1_ax,cap1_ay,cap1_az,cap1_bx,cap1_by,cap1_bz,cap1_r\n";
+    f << "1,0.3,0,0.4,0,0,0,0,0,0,stop,1,0,0,0,0,0,0,0,0.3,0,0.4,0.06,0.3,0,0.4,0.3,0,0.4,0.05\n";
+    f << "2,0.3,0,0.4,0,0,0,0,0,0,stop,1,0,0,0,0,0,0,0,0.3,0,0.4,0.06,nan,nan,nan,nan,nan,nan,nan\n";
+  }
+  std::vector<RobotSample> rows;
+  std::string err;
+  ASSERT_TRUE(hil::read_robot_trajectory(p, rows, err)) << err;
+  ASSERT_EQ(rows.size(), 2U);
+  EXPECT_EQ(rows[0].link_count, 2);
+  EXPECT_DOUBLE_EQ(rows[0].links[0].b_m.x(), 0.3);
+  EXPECT_DOUBLE_EQ(rows[0].links[0].radius_m, 0.06);
+  EXPECT_DOUBLE_EQ(rows[0].links[1].radius_m, 0.05);
+  EXPECT_EQ(rows[1].link_count, 1);  // the robot reported one link fewer
+  std::filesystem::remove(p);
+}
+
 TEST(HilRobotLog, ReadsRowsByHeaderAndSkipsACutLastLine) {
   const std::string p = temp_path("traj.csv");
   {
@@ -497,3 +786,92 @@ TEST(HilRecordLog, NotARecordLogIsReportedNotCrashed) {
 }
 
 }  // namespace
+
+// ---- phantom check (expect.camera_phantom, issue 15) ----------------------------------------
+// The crate (0.2 x 0.2 x 0.3 m) seen by the paper's camera, 1.8 m above the floor, f = 1100 px at
+// 1280x960: its top face alone is 0.2 * 1100 / 1.5 = 147 px square (21 500 px), so the truth's
+// projected area is at least that. A blob of 20 000 px is the crate; one of 600 000 px (half the
+// frame) is the issue's phantom.
+namespace {
+core::CameraModel paper_camera() {
+  core::CameraIntrinsics in;
+  in.fx = in.fy = 1100.0;
+  in.cx = 639.5;
+  in.cy = 479.5;
+  in.width = 1280;
+  in.height = 960;
+  Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+  t.block<3, 3>(0, 0) << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  t.block<3, 1>(0, 3) << 0.428, -0.105, 1.8;
+  core::CameraModel m;
+  EXPECT_TRUE(m.init(in, t).ok());
+  return m;
+}
+
+JudgeResult judge_camera_areas(const std::vector<std::pair<double, std::uint32_t>>& area_flags, bool with_camera = true) {
+  const Scenario s = scenario(
+      "obstacles:\n  - {name: crate, shape: box, size_m: [0.2, 0.2, 0.3], grey: 200, path: [0.3, -0.2, 0.0]}\n"
+      "expect: {hazard: none, camera_phantom: {max_area_ratio: 1.5, margin_px: 2000, fraction: 0.98}}\n");
+  Timeline tl = straight_run(0.0, 2.0);
+  for (std::size_t k = 0; k < area_flags.size(); ++k) {
+    hil::ConsumedRecord c;
+    c.stream = core::StreamId::kCamera;
+    const std::size_t i = 16 * k + 5;
+    c.tick_ns = tl.ticks[i].now_ns;
+    c.capture_ns = c.tick_ns - 3 * kMs;
+    c.override_seq = tl.ticks[i].override_seq;
+    c.count = 1;
+    c.area_px = area_flags[k].first;
+    c.flags = area_flags[k].second;
+    tl.consumed.push_back(c);
+  }
+  static const core::CameraModel cam = paper_camera();
+  hil::JudgeConfig cfg;
+  cfg.camera = with_camera ? &cam : nullptr;
+  return hil::judge(s, tl, cfg);
+}
+}  // namespace
+
+TEST(HilJudge, PhantomCheckFailsOneGiantBlobAndPassesTheCrate) {
+  std::vector<std::pair<double, std::uint32_t>> frames(60, {20'000.0, 0U});
+  JudgeResult r = judge_camera_areas(frames);
+  const Check* c = find(r, "camera_phantom");
+  ASSERT_NE(c, nullptr);
+  EXPECT_TRUE(c->pass) << c->detail;
+  EXPECT_EQ(r.camera_phantom_frames, 0U);
+  EXPECT_LT(r.camera_worst_area_ratio, 1.0);
+  EXPECT_GT(r.camera_worst_area_ratio, 0.2);  // 20 000 px against at least 1.5 x 21 500 + 2000
+  // Two frames of the issue's giant blob among 60: 96.7 % < 98 % -> fails, and both counted.
+  frames[30].first = 600'000.0;
+  frames[31].first = 600'000.0;
+  r = judge_camera_areas(frames);
+  c = find(r, "camera_phantom");
+  ASSERT_NE(c, nullptr);
+  EXPECT_FALSE(c->pass);
+  EXPECT_EQ(r.camera_phantom_frames, 2U);
+  EXPECT_NE(c->detail.find("phantom frames 2"), std::string::npos) << c->detail;
+}
+
+TEST(HilJudge, PhantomCheckCountsBlindFramesApartAndNeedsACamera) {
+  // Frames flagged learning (lighting unknown: the controller stops) are not trusted claims:
+  // counted as blind, not as phantoms, whatever their blob area.
+  std::vector<std::pair<double, std::uint32_t>> frames(60, {20'000.0, 0U});
+  for (std::size_t k = 20; k < 30; ++k) frames[k] = {900'000.0, core::kObstacleLearning};
+  JudgeResult r = judge_camera_areas(frames);
+  const Check* c = find(r, "camera_phantom");
+  ASSERT_NE(c, nullptr);
+  EXPECT_TRUE(c->pass) << c->detail;
+  EXPECT_EQ(r.camera_blind_frames, 10U);
+  EXPECT_EQ(r.camera_phantom_frames, 0U);
+  // Without the camera model the truth cannot be projected: the check fails, it does not pass.
+  r = judge_camera_areas(frames, false);
+  c = find(r, "camera_phantom");
+  ASSERT_NE(c, nullptr);
+  EXPECT_FALSE(c->pass);
+  // Only blind frames: nothing trusted to judge -> fails.
+  std::vector<std::pair<double, std::uint32_t>> blind(60, {0.0, core::kObstacleLearning});
+  r = judge_camera_areas(blind);
+  c = find(r, "camera_phantom");
+  ASSERT_NE(c, nullptr);
+  EXPECT_FALSE(c->pass);
+}

@@ -18,13 +18,13 @@
 #include <thread>
 
 #include "cellguard/hil/process.hpp"
+#include "cellguard/rt/clock.hpp"
 
 namespace {
 
 using cellguard::hil::ChildOptions;
 using cellguard::hil::ChildProcess;
 using cellguard::hil::descendants;
-using cellguard::hil::mono_now_ns;
 using cellguard::hil::process_alive;
 
 class HilProcess : public ::testing::Test {
@@ -42,8 +42,8 @@ class HilProcess : public ::testing::Test {
   /// Waits until pred() or timeout; reaps re-parented orphans meanwhile (they are zombies of ours).
   template <class P>
   static bool eventually(P pred, double timeout_s) {
-    const std::int64_t end = mono_now_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
-    while (mono_now_ns() < end) {
+    const std::int64_t end = cellguard::rt::monotonic_now_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
+    while (cellguard::rt::monotonic_now_ns() < end) {
       while (waitpid(-1, nullptr, WNOHANG) > 0) {
       }
       if (pred()) return true;
@@ -84,9 +84,9 @@ TEST_F(HilProcess, AChildThatIgnoresSigtermIsKilledAfterTheGrace) {
   std::string err;
   ASSERT_TRUE(c.start({{"/bin/sh", "-c", "trap '' TERM; while true; do sleep 0.05; done"}, {}, "", ""}, err)) << err;
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  const std::int64_t t0 = mono_now_ns();
+  const std::int64_t t0 = cellguard::rt::monotonic_now_ns();
   const int status = c.stop(300'000'000);
-  const double took_s = static_cast<double>(mono_now_ns() - t0) * 1e-9;
+  const double took_s = static_cast<double>(cellguard::rt::monotonic_now_ns() - t0) * 1e-9;
   EXPECT_EQ(status, 128 + SIGKILL);
   EXPECT_GE(took_s, 0.25);
   EXPECT_LT(took_s, 3.0);

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "cellguard/hil/process.hpp"
+#include "cellguard/rt/clock.hpp"
 
 #ifndef CELLGUARD_HIL_EXE
 #error "CELLGUARD_HIL_EXE must name the cellguard-hil executable"
@@ -30,7 +31,6 @@ namespace fs = std::filesystem;
 using cellguard::hil::ChildOptions;
 using cellguard::hil::ChildProcess;
 using cellguard::hil::descendants;
-using cellguard::hil::mono_now_ns;
 using cellguard::hil::process_alive;
 
 std::string comm_of(pid_t pid) {
@@ -96,10 +96,10 @@ class HilRigOrphans : public ::testing::Test {
     std::string err;
     EXPECT_TRUE(rig.start(o, err)) << err;
     std::vector<pid_t> seen;
-    const std::int64_t end = mono_now_ns() + 60'000'000'000;
+    const std::int64_t end = cellguard::rt::monotonic_now_ns() + 60'000'000'000;
     bool controller = false;
     bool robot = false;
-    while (mono_now_ns() < end && !(controller && robot && !segments_of(rig.pid()).empty())) {
+    while (cellguard::rt::monotonic_now_ns() < end && !(controller && robot && !segments_of(rig.pid()).empty())) {
       for (const pid_t p : descendants(rig.pid())) {
         if (std::find(seen.begin(), seen.end(), p) == seen.end()) seen.push_back(p);
         const std::string c = comm_of(p);
@@ -109,7 +109,7 @@ class HilRigOrphans : public ::testing::Test {
       if (!rig.running()) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    while (wait_for_scenario && mono_now_ns() < end && rig.running() && !scenario_running()) {
+    while (wait_for_scenario && cellguard::rt::monotonic_now_ns() < end && rig.running() && !scenario_running()) {
       for (const pid_t p : descendants(rig.pid())) {
         if (std::find(seen.begin(), seen.end(), p) == seen.end()) seen.push_back(p);
       }
@@ -125,14 +125,14 @@ class HilRigOrphans : public ::testing::Test {
   }
 
   static bool all_gone(const std::vector<pid_t>& pids, double timeout_s) {
-    const std::int64_t end = mono_now_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
+    const std::int64_t end = cellguard::rt::monotonic_now_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
     for (;;) {
       while (waitpid(-1, nullptr, WNOHANG) > 0) {
       }
       bool any = false;
       for (const pid_t p : pids) any = any || process_alive(p);
       if (!any) return true;
-      if (mono_now_ns() >= end) return false;
+      if (cellguard::rt::monotonic_now_ns() >= end) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }

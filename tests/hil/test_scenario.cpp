@@ -193,6 +193,24 @@ TEST(HilScenario, ExpectationsNameRealModesAndObjects) {
   EXPECT_EQ(r.scenario->expect.onset, cellguard::hil::Expectations::Onset::kInView);
 }
 
+TEST(HilScenario, ContactAtRestNeedsAllowedAndAReason) {
+  const ScenarioResult ok = parse_scenario_string(
+      std::string(kMinimal) + "expect: {contact_at_rest: {allowed: true, reason: walks into the robot at rest}}\n", "f.yaml");
+  ASSERT_TRUE(ok.ok()) << ok.errors.front().format();
+  EXPECT_TRUE(ok.scenario->expect.contact_at_rest_allowed);
+  EXPECT_EQ(ok.scenario->expect.contact_at_rest_reason, "walks into the robot at rest");
+  const ScenarioResult dflt = parse_scenario_string(kMinimal, "f.yaml");
+  ASSERT_TRUE(dflt.ok());
+  EXPECT_FALSE(dflt.scenario->expect.contact_at_rest_allowed);
+  EXPECT_FALSE(parse_scenario_string(std::string(kMinimal) + "expect: {contact_at_rest: {allowed: true}}\n", "f.yaml").ok());
+  EXPECT_FALSE(
+      parse_scenario_string(std::string(kMinimal) + "expect: {contact_at_rest: {allowed: true, reason: \" \"}}\n", "f.yaml").ok());
+  EXPECT_FALSE(parse_scenario_string(std::string(kMinimal) + "expect: {contact_at_rest: allowed}\n", "f.yaml").ok());
+  EXPECT_FALSE(parse_scenario_string(std::string(kMinimal) +
+                                         "expect: {contact_at_rest: {allowed: true, reason: x, why: y}}\n", "f.yaml")
+                   .ok());
+}
+
 TEST(HilScenario, ControllerConfigMustBeAMapping) {
   EXPECT_TRUE(one_error(parse_scenario_string(std::string(kMinimal) + "controller_config: [1]\n", "f.yaml"), 5, 20,
                         "controller_config", "mapping"));
@@ -271,3 +289,19 @@ TEST(HilWorld, SceneIsEmptyBeforeTheStartAndTagsItsPrimitives) {
 }
 
 }  // namespace
+
+TEST(HilScenario, CameraPhantomExpectationIsParsedAndChecked) {
+  const ScenarioResult ok = parse_scenario_string(
+      std::string(kMinimal) + "expect:\n  camera_phantom: {max_area_ratio: 2.0, margin_px: 500, fraction: 0.9}\n", "f.yaml");
+  ASSERT_TRUE(ok.ok()) << (ok.errors.empty() ? "" : ok.errors.front().format());
+  EXPECT_TRUE(ok.scenario->expect.camera_phantom.set);
+  EXPECT_EQ(ok.scenario->expect.camera_phantom.max_area_ratio, 2.0);
+  EXPECT_EQ(ok.scenario->expect.camera_phantom.margin_px, 500.0);
+  EXPECT_EQ(ok.scenario->expect.camera_phantom.fraction, 0.9);
+  const ScenarioResult none = parse_scenario_string(kMinimal, "f.yaml");
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none.scenario->expect.camera_phantom.set);  // opt-in per scenario
+  const ScenarioResult bad = parse_scenario_string(
+      std::string(kMinimal) + "expect:\n  camera_phantom: {max_area_ratio: 0.5}\n", "f.yaml");
+  EXPECT_TRUE(one_error(bad, 6, 36, "expect.camera_phantom.max_area_ratio", "must be in [1, 100]"));
+}

@@ -20,15 +20,14 @@
 #include <thread>
 #include <vector>
 
+#include "cellguard/rt/clock.hpp"
+
 namespace cellguard::test {
 
-inline std::int64_t mono_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+inline std::int64_t mono_ns() { return rt::monotonic_now_ns(); }
 
-/// Cyclone DDS on loopback only (BRIEF): two processes on this host find each other.
+/// Cyclone DDS on loopback only (auto participant index, the loopback peer, no multicast): two
+/// processes on this host find each other.
 inline const char* loopback_dds_config() {
   return "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast>"
          "</General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20"
@@ -42,7 +41,9 @@ struct Line {
 
 class ChildProcess {
  public:
-  ChildProcess(const std::vector<std::string>& argv, const std::vector<std::string>& env = {}) {
+  /// with_stderr: the child's stderr is captured into the same lines (start-up errors).
+  ChildProcess(const std::vector<std::string>& argv, const std::vector<std::string>& env = {},
+               bool with_stderr = false) {
     int fds[2];
     if (pipe(fds) != 0) return;
     const pid_t parent = getpid();
@@ -51,6 +52,7 @@ class ChildProcess {
       prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (getppid() != parent) _exit(127);  // parent died before prctl took effect
       dup2(fds[1], STDOUT_FILENO);
+      if (with_stderr) dup2(fds[1], STDERR_FILENO);
       close(fds[0]);
       close(fds[1]);
       for (const auto& e : env) putenv(const_cast<char*>(e.c_str()));
@@ -85,6 +87,8 @@ class ChildProcess {
       const pid_t r = waitpid(pid_, &st, WNOHANG);
       if (r == pid_) {
         reaped_ = true;
+        // Everything it wrote is read before the exit is reported (the pipe ends with it).
+        if (reader_.joinable()) reader_.join();
         return WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));

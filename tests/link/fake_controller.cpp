@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "cellguard/config/config.hpp"
+#include "cellguard/link/clock_sync.hpp"
 #include "cellguard/link/publisher.hpp"
 #include "cellguard/rt/spsc_ring.hpp"
 #include "child_process.hpp"
@@ -32,12 +33,16 @@ int main(int argc, char** argv) {
   std::uint64_t count = 0;
   double rate_hz = 1000.0;
   std::string command = "follow";
+  std::string role = "controller";
+  std::uint64_t seq_base = 0;
   app.add_option("--config", config_path)->required();
   app.add_option("--mode", mode);
   app.add_option("--after", after);
   app.add_option("--count", count, "stop after this many overrides (0 = until signal)");
   app.add_option("--rate-hz", rate_hz);
   app.add_option("--command", command, "follow | velocity | stop");
+  app.add_option("--role", role, "DDS Security identity to run as (a folder of the cell's PKI)");
+  app.add_option("--seq-base", seq_base, "first sequence number - 1 (tells two controllers' overrides apart)");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -47,6 +52,7 @@ int main(int argc, char** argv) {
     for (const auto& e : loaded.errors) std::fprintf(stderr, "%s\n", e.format().c_str());
     return 2;
   }
+  loaded.config->link.security.role = role;
   const auto& cfg = *loaded.config;
   using Ring = cellguard::rt::SpscRing<cellguard::core::TickOutputs, 64>;
   auto ring = std::make_unique<Ring>();
@@ -58,6 +64,12 @@ int main(int argc, char** argv) {
   src.doorbell = &bell;
   cellguard::link::OutputPublisher pub(participant, src);
   pub.start();
+  // Answers the robot interface's clock probes, as the controller does (its overrides are aged
+  // by that estimate).
+  cellguard::link::ClockSyncOptions co;
+  co.own_streams = cellguard::link::kStreamBitOverride;
+  cellguard::link::ClockSync clock(participant, co);
+  clock.start();
 
   const auto cmd = command == "velocity" ? cellguard::core::OverrideCommand::kVelocity
                    : command == "stop"   ? cellguard::core::OverrideCommand::kStop
@@ -75,7 +87,8 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
     ++seq;
-    cellguard::core::TickOutputs out = cellguard::test::pattern_outputs(seq, cmd, cellguard::test::mono_ns());
+    cellguard::core::TickOutputs out =
+        cellguard::test::pattern_outputs(seq_base + seq, cmd, cellguard::test::mono_ns());
     const bool faulty = mode != "normal" && seq > after;
     if (faulty) {
       if (mode == "nan") out.command.tcp_vel_mps.y = std::nan("");

@@ -6,16 +6,11 @@
 #include <ctime>
 
 #include "cellguard/core/supervisor.hpp"
+#include "cellguard/rt/clock.hpp"
 
 namespace cellguard::test {
 
-inline void sleep_until_ns(std::int64_t t) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(t / 1'000'000'000);
-  ts.tv_nsec = static_cast<long>(t % 1'000'000'000);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
-  }
-}
+using rt::sleep_until_ns;
 
 /// Velocity of override seq: a slow rotation in x-y, 0.2 m/s, within every limit used.
 inline core::Vec3 pattern_velocity(std::uint64_t seq) {

@@ -5,12 +5,18 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <cstring>
 #include <thread>
+
+#include <dds/dds.h>
 
 #include "cellguard/link/publisher.hpp"
 #include "cellguard/link/qos.hpp"
+#include "cellguard/link/reader.hpp"
 #include "cellguard/link/receiver.hpp"
+#include "cellguard/link/writer.hpp"
 #include "cellguard/rt/alloc_guard.hpp"
 #include "cellguard/rt/spsc_ring.hpp"
 #include "link/child_process.hpp"
@@ -25,6 +31,7 @@ LinkParams loopback_params(const char* tag) {
   LinkParams p;
   p.partition = std::string("inproc-") + tag + "-" + std::to_string(getpid());
   p.dds_config = test::loopback_dds_config();
+  p.security.enabled = false;  // in-process plumbing; the secured link: test_security_attacks.cpp
   return p;
 }
 
@@ -219,10 +226,24 @@ TEST(LinkLoopback, ReceiverRejectsAndCountsBadRobotStates) {
   EXPECT_EQ(c.rejected[static_cast<std::size_t>(RxError::kSequence)].load(), 1U);
   EXPECT_EQ(c.last_remote_stamp_ns.load(), 5);
   const std::lock_guard<std::mutex> lock(link.sink.mu);
-  ASSERT_EQ(link.sink.got.size(), 2U);
-  for (const auto& r : link.sink.got) {
-    EXPECT_GE(r.stamp_ns, t0) << "must carry the local receive time";
-    EXPECT_LE(r.stamp_ns, mono_ns());
+  // Each rejected sample travels on as a rejection marker in the same ring, in order (issue 15):
+  // good, non-finite, out of range, capacity, sequence, good.
+  ASSERT_EQ(link.sink.got.size(), 6U);
+  const core::InvalidReason expected[6] = {core::InvalidReason::kNone,       core::InvalidReason::kNonFinite,
+                                           core::InvalidReason::kOutOfRange, core::InvalidReason::kCapacity,
+                                           core::InvalidReason::kSequence,   core::InvalidReason::kNone};
+  for (std::size_t i = 0; i < link.sink.got.size(); ++i) {
+    const auto& r = link.sink.got[i];
+    EXPECT_GE(r.stamp_ns, t0) << i << ": must carry the local receive time";
+    EXPECT_LE(r.stamp_ns, mono_ns()) << i;
+    if (expected[i] == core::InvalidReason::kNone) {
+      EXPECT_FALSE(core::is_rejected(r.flags)) << i;
+      EXPECT_EQ(r.tcp_pos_m.x, 0.5) << i;
+    } else {
+      EXPECT_TRUE(core::is_rejected(r.flags)) << i;
+      EXPECT_EQ(core::rejected_reason(r.flags), expected[i]) << i;
+      EXPECT_EQ(r.seq, 0U) << i << ": a marker carries nothing but its reason and stamp";
+    }
   }
   EXPECT_EQ(link.status.errors(), 4U);
 }
@@ -261,11 +282,14 @@ TEST(LinkLoopback, ReceiverDoesNotRefreshAPeerThatRepeatsOldData_SR01) {
   EXPECT_EQ(link.rx.counters().rejected[static_cast<std::size_t>(RxError::kOutOfRange)].load(), 1U);
   const std::lock_guard<std::mutex> lock(link.sink.mu);
   const std::vector<core::RobotState>& got = link.sink.got;
-  ASSERT_EQ(got.size(), 5U);
+  ASSERT_EQ(got.size(), 6U);  // 5 accepted + the rejection marker of the zero stamp (issue 15)
   for (std::size_t i = 1; i < 4; ++i) {
     EXPECT_EQ(got[i].stamp_ns, got[0].stamp_ns) << "copy " << i << " must not look fresh";
   }
-  EXPECT_GT(got[4].stamp_ns, got[0].stamp_ns) << "new data gets its receive time";
+  EXPECT_TRUE(core::is_rejected(got[4].flags));
+  EXPECT_EQ(core::rejected_reason(got[4].flags), core::InvalidReason::kOutOfRange);
+  EXPECT_FALSE(core::is_rejected(got[5].flags));
+  EXPECT_GT(got[5].stamp_ns, got[0].stamp_ns) << "new data gets its receive time";
 }
 
 // link.shared_clock: peers on this host's clock keep their capture stamps, so a stream that
@@ -324,6 +348,41 @@ TEST(LinkLoopback, Ros2NamingExchangesSamples) {
   ASSERT_EQ(n, 1);
   EXPECT_EQ(got.seq, 77U);
   EXPECT_EQ(got.mode, 3);
+}
+
+// TypedReader (reader.hpp): a sample arrives through wait/take_each, and the reader tells which
+// matched writer sent it (what a pinned override writer checks, SR-13).
+TEST(LinkLoopback, TypedReaderTellsWhichMatchedWriterSentASample) {
+  const LinkParams p = loopback_params("typed");
+  Participant a(p);
+  Participant b(p);
+  TypedReader<wire::SafetyState> r(b, Topic::kSafetyState, kWatchWriters);
+  wire::SafetyState proto{};
+  RegisteredWriter w(a, Topic::kSafetyState, &proto);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (w.matched_readers() == 0 && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GT(w.matched_readers(), 0U);
+  EXPECT_TRUE(r.writers_changed());
+  EXPECT_FALSE(r.writers_changed()) << "a change is reported once";
+  WriterHandle writers[4]{};
+  ASSERT_EQ(r.matched_writers(writers, 4), 1);
+  char guid[40];
+  r.writer_guid(writers[0], guid);
+  EXPECT_EQ(std::strlen(guid), 32U) << guid;
+  wire::SafetyState s{};
+  s.seq = 41;
+  ASSERT_GE(w.write(&s), 0);
+  std::size_t got = 0;
+  WriterHandle from = 0;
+  while (got == 0 && std::chrono::steady_clock::now() < end) {
+    (void)r.wait(100'000'000);
+    got = r.take_each([&](const wire::SafetyState& x) { EXPECT_EQ(x.seq, 41U); });
+    if (got > 0) from = r.writer(0);
+  }
+  ASSERT_EQ(got, 1U);
+  EXPECT_EQ(from, writers[0]);
 }
 
 }  // namespace

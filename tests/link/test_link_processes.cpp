@@ -1,13 +1,15 @@
 // Controller side and robot interface as separate processes on loopback DDS (SR-02, SR-10).
 // Each fault is measured (local CLOCK_MONOTONIC of this host, shared by all processes) and
 // asserted against its bound plus kSchedAllowanceNs: this VM shows scheduling stalls of several
-// milliseconds even at real-time priority (BRIEF), and these processes run at normal priority
+// milliseconds even at real-time priority (rt/README.md "This VM"), and these processes run at normal priority
 // beside parallel builds, so a 30 ms allowance is documented here rather than hidden.
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <fstream>
 #include <sstream>
+
+#include <dds/dds.h>
 
 #include "cellguard/config/config.hpp"
 #include "cellguard/link/participant.hpp"

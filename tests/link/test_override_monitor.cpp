@@ -157,5 +157,55 @@ TEST(OverrideMonitor, EventQueueIsBoundedAndCountsDrops) {
   EXPECT_EQ(n, kMaxPendingEvents);
 }
 
+// SR-15: an override is aged from the earliest time it can have been made (the controller's
+// stamp on the robot's clock, from the clock estimate), not from its receipt.
+TEST(OverrideMonitor, SR15_AnOverrideIsAgedFromItsMakingNotItsReceipt) {
+  OverrideMonitor m(params());
+  // Running on overrides made 5 ms before they arrive.
+  for (int i = 0; i < 150; ++i) {
+    const std::int64_t rx = i * kMs;
+    m.on_sample(ov(static_cast<std::uint64_t>(i + 1)), rx, rx - 5 * kMs);
+    (void)m.tick(rx);
+  }
+  ASSERT_EQ(m.state(), MonitorState::kRunning);
+  const AppliedCommand c = m.tick(149 * kMs);
+  EXPECT_EQ(c.made_ns, 144 * kMs);
+  EXPECT_EQ(c.stamp_ns, 150 * kMs);  // the controller's own stamp, carried through
+  // The last one was made at 144 ms: stopped once 20 ms have passed since then (164 ms), though
+  // it was received only 15 ms before.
+  EXPECT_FALSE(m.tick(164 * kMs).protective_stop);
+  EXPECT_TRUE(m.tick(165 * kMs).protective_stop);
+  EXPECT_EQ(m.last_stop_reason(), StopReason::kTimeout);
+}
+
+TEST(OverrideMonitor, SR15_LateOrUndatableOverridesAreNeverApplied) {
+  OverrideMonitor m(params());
+  feed(m, 1, 0, 150);
+  ASSERT_EQ(m.state(), MonitorState::kRunning);
+  // Arrives 25 ms after it was made: rejected, and the robot stops (the previous one is older).
+  m.on_sample(ov(151), 150 * kMs, 125 * kMs);
+  EXPECT_EQ(m.state(), MonitorState::kStopped);
+  EXPECT_EQ(m.last_stop_reason(), StopReason::kLate);
+  EXPECT_TRUE(m.tick(150 * kMs).protective_stop);
+  EXPECT_EQ(m.tick(150 * kMs).seq, 150U) << "the late one is not the applied one";
+  MonitorEvent e;
+  while (m.pop_event(e)) {
+  }
+  // Delayed ones keep it stopped; a fresh one starts the hold-off again.
+  m.on_sample(ov(152), 151 * kMs, 130 * kMs);
+  EXPECT_EQ(m.state(), MonitorState::kStopped);
+  feed(m, 153, 152 * kMs, 99);
+  EXPECT_EQ(m.state(), MonitorState::kResuming);
+  m.on_sample(ov(300), 252 * kMs);
+  EXPECT_FALSE(m.tick(252 * kMs).protective_stop);
+  // No clock estimate: cannot be aged, not applied.
+  m.on_sample(ov(301), 253 * kMs, OverrideMonitor::kUnknownMadeNs);
+  EXPECT_EQ(m.state(), MonitorState::kStopped);
+  EXPECT_EQ(m.last_stop_reason(), StopReason::kNoClock);
+  EXPECT_STREQ(to_string(StopReason::kNoClock), "clock_unknown");
+  EXPECT_STREQ(to_string(StopReason::kLate), "override_late");
+  EXPECT_GE(m.counters().rejected, 3U);
+}
+
 }  // namespace
 }  // namespace cellguard::robot

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <dds/dds.h>
+
 #include "cellguard/config/config.hpp"
 #include "cellguard/link/participant.hpp"
 #include "cellguard/link/qos.hpp"

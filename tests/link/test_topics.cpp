@@ -12,6 +12,8 @@
 #include <cstring>
 #include <string>
 
+#include <dds/dds.h>
+
 #include "cellguard/link/params.hpp"
 #include "cellguard/link/topics.hpp"
 
@@ -63,6 +65,18 @@ TEST(Topics, ParamsValidation) {
   p = LinkParams{};
   p.override_deadline_ns = 0;
   EXPECT_STREQ(validate(p).field, "link.override_deadline_ms");
+  // Security (SR-13): on by default; Cyclone's access control reads domain ids up to 230 only.
+  p = LinkParams{};
+  EXPECT_TRUE(p.security.enabled);
+  p.domain_id = 231;
+  EXPECT_STREQ(validate(p).field, "link.domain_id");
+  p.security.enabled = false;
+  EXPECT_TRUE(validate(p).ok());
+  p = LinkParams{};
+  p.security.permissions.clear();
+  EXPECT_STREQ(validate(p).field, "link.security.permissions");
+  p.security.enabled = false;
+  EXPECT_TRUE(validate(p).ok());
 }
 
 }  // namespace
@@ -91,7 +105,7 @@ std::string read_all(const std::string& p) {
 std::map<std::string, std::vector<Field>> parse_idl(const std::string& text) {
   static const std::map<std::string, std::string> kTypes = {
       {"double", "float64"}, {"float", "float32"}, {"boolean", "bool"}, {"int64", "int64"}, {"uint64", "uint64"},
-      {"int32", "int32"},   {"uint32", "uint32"}, {"uint8", "uint8"}};
+      {"int32", "int32"},   {"uint32", "uint32"}, {"uint16", "uint16"}, {"uint8", "uint8"}};
   std::map<std::string, std::vector<Field>> out;
   std::istringstream in(std::regex_replace(text, std::regex("//[^\n]*"), ""));
   std::string line;

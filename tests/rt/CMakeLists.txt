@@ -1,6 +1,6 @@
 # Tests of cellguard::rt (issue 3). Simulated-time tests are "unit"; tests with real threads
 # are "concurrent" and also run under the TSan preset. SR-IDs are named in each file.
-cellguard_add_test(rt_ring_test SOURCES test_spsc_ring.cpp LIBS cellguard::rt LABELS unit concurrent SR-07 TIMEOUT 120)
+cellguard_add_test(rt_ring_test SOURCES test_spsc_ring.cpp LIBS cellguard::rt LABELS unit concurrent SR-01 SR-07 TIMEOUT 120)
 cellguard_add_test(rt_latest_value_test SOURCES test_latest_value.cpp LIBS cellguard::rt LABELS unit concurrent SR-07
   TIMEOUT 120)
 cellguard_add_test(rt_histogram_test SOURCES test_histogram.cpp LIBS cellguard::rt LABELS unit SR-12 TIMEOUT 60)
@@ -10,6 +10,9 @@ cellguard_add_test(rt_loop_runner_test SOURCES test_loop_runner.cpp LIBS cellgua
 cellguard_add_test(rt_watchdog_test SOURCES test_watchdog.cpp LIBS cellguard::rt LABELS unit SR-01 TIMEOUT 120)
 cellguard_add_test(rt_control_loop_test SOURCES test_control_loop.cpp LIBS cellguard::rt LABELS unit SR-01 SR-07 SR-08 TIMEOUT 120)
 cellguard_add_test(rt_record_replay_test SOURCES test_record_replay.cpp LIBS cellguard::rt LABELS unit SR-11 TIMEOUT 240)
+# The one record-log reader and the record logs kept as test data (data/record_logs).
+cellguard_add_test(rt_record_reader_test SOURCES test_record_reader.cpp LIBS cellguard::rt LABELS unit SR-11
+  TIMEOUT 120)
 cellguard_add_test(rt_evidence_test SOURCES test_evidence.cpp LIBS cellguard::rt LABELS unit concurrent SR-12 TIMEOUT 120)
 # Counts heap operations (replaced operator new / interposed malloc, or sanitizer hooks) and runs
 # the whole runtime on real threads.

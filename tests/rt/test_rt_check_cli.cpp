@@ -63,7 +63,8 @@ fs::path write_cell(const fs::path& dir, const std::string& mode, int cpu) {
                    << "evidence: {path: " << (dir / "evidence.json").string() << "}\n"
                    << "camera: {enabled: false}\nkinect: {enabled: false}\n"
                    << "watchdog: {camera: {required: false}, kinect: {required: false}}\n"
-                   << "link: {partition: rtcheck-" << ::getpid() << "}\n";
+                   // a lab cell: these tests are about the real-time checks, not the link's security
+                   << "link: {partition: rtcheck-" << ::getpid() << ", security: {enabled: false}}\n";
   return p;
 }
 

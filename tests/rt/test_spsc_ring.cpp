@@ -69,6 +69,33 @@ TEST(SpscRing, DrainLatestKeepsNewestAndReportsSuperseded) {
   EXPECT_EQ(v, 6);
 }
 
+TEST(SpscRing, DrainLatestKeepAlsoReturnsTheNewestRecordToKeep) {
+  // Issue 15: a source's rejection marker must not be superseded by a newer good record.
+  SpscRing<int, 16> r;
+  int v = -1;
+  int kept = -1;
+  bool found = true;
+  const auto odd = [](int x) { return x % 2 != 0; };
+  EXPECT_EQ(r.drain_latest_keep(v, kept, found, odd), 0U);
+  EXPECT_FALSE(found);
+  EXPECT_EQ(v, -1);
+  for (int i : {2, 3, 4, 5, 6, 8}) r.try_push(i);
+  EXPECT_EQ(r.drain_latest_keep(v, kept, found, odd), 6U);
+  EXPECT_EQ(v, 8);
+  EXPECT_TRUE(found);
+  EXPECT_EQ(kept, 5);  // the newest odd one, not the first
+  EXPECT_EQ(r.read_available(), 0U);
+  for (int i : {10, 12}) r.try_push(i);
+  EXPECT_EQ(r.drain_latest_keep(v, kept, found, odd), 2U);
+  EXPECT_FALSE(found);  // none to keep this time
+  EXPECT_EQ(v, 12);
+  r.try_push(7);
+  EXPECT_EQ(r.drain_latest_keep(v, kept, found, odd), 1U);
+  EXPECT_TRUE(found);
+  EXPECT_EQ(kept, 7);
+  EXPECT_EQ(v, 7);  // the newest is also the one kept
+}
+
 TEST(SpscRing, SkipAndReadAvailable) {
   SpscRing<int, 8> r;
   for (int i = 0; i < 6; ++i) r.try_push(i);
@@ -195,6 +222,52 @@ TEST(SpscRingConcurrent, DrainLatestUnderConcurrencyNeverGoesBackwards) {
   EXPECT_EQ(torn, 0U);
   EXPECT_EQ(last, kDrainRecords) << "the newest record must be the last one pushed";
   EXPECT_EQ(taken, kDrainRecords) << "drain_latest must account for every record it discards";
+}
+
+TEST(SpscRingConcurrent, DrainLatestKeepNeverLosesTheNewestMarkedRecord) {
+  // Every 10th record is "marked" (a rejection marker). After each drain the kept record must
+  // be exactly the newest marked one among the records that drain took (oracle: the sequence
+  // numbers), never torn, and the newest record must never go backwards.
+  auto ring = std::make_unique<SpscRing<Rec, 64>>();
+  std::atomic<bool> done{false};
+  constexpr std::uint64_t kN = kRecords / 10;
+  std::thread producer([&] {
+    for (std::uint64_t i = 1; i <= kN; ++i) {
+      Rec r;
+      r.seq = i;
+      r.check = i * kMul;
+      while (!ring->try_push(r)) std::this_thread::yield();
+    }
+    done.store(true, std::memory_order_release);
+  });
+  const auto marked = [](const Rec& r) { return r.seq % 10 == 0; };
+  std::uint64_t last = 0;
+  std::uint64_t taken = 0;
+  std::uint64_t wrong_kept = 0;
+  std::uint64_t torn = 0;
+  std::uint64_t regressions = 0;
+  std::uint64_t markers_seen = 0;
+  Rec r;
+  Rec kept;
+  bool found = false;
+  while (!(done.load(std::memory_order_acquire) && ring->read_available() == 0)) {
+    const std::size_t k = ring->drain_latest_keep(r, kept, found, marked);
+    if (k == 0) continue;
+    taken += k;
+    if (r.seq <= last || r.seq - last != k) ++regressions;  // took exactly (last, r.seq]
+    if (r.check != r.seq * kMul) ++torn;
+    const std::uint64_t newest_marked = r.seq / 10 * 10;  // the oracle
+    const bool expect = newest_marked > last;
+    if (found != expect || (found && (kept.seq != newest_marked || kept.check != kept.seq * kMul))) ++wrong_kept;
+    if (found) ++markers_seen;
+    last = r.seq;
+  }
+  producer.join();
+  EXPECT_EQ(regressions, 0U);
+  EXPECT_EQ(torn, 0U);
+  EXPECT_EQ(wrong_kept, 0U);
+  EXPECT_EQ(taken, kN);
+  EXPECT_GT(markers_seen, 0U);
 }
 
 }  // namespace

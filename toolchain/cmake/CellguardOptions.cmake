@@ -4,15 +4,29 @@ include_guard(GLOBAL)
 option(CELLGUARD_WERROR "Treat warnings as errors (CI)" OFF)
 set(CELLGUARD_SANITIZE "" CACHE STRING "Sanitizers: '', 'address,undefined' or 'thread'")
 option(CELLGUARD_CLANG_TIDY "Run clang-tidy while compiling cellguard targets" OFF)
+# Debug information of sanitizer builds: -g (full, for a debugger) or -g1 (line tables only:
+# every sanitizer report still names file:line; the CI presets use it, it builds ~20% faster).
+set(CELLGUARD_SANITIZE_DEBUG_INFO "-g" CACHE STRING "Debug information in sanitizer builds: -g or -g1")
 
 if(CELLGUARD_SANITIZE)
-  set(_cg_san_flags -fsanitize=${CELLGUARD_SANITIZE} -fno-omit-frame-pointer -g)
+  set(_cg_san_flags -fsanitize=${CELLGUARD_SANITIZE} -fno-omit-frame-pointer ${CELLGUARD_SANITIZE_DEBUG_INFO})
   if(CELLGUARD_SANITIZE MATCHES "undefined")
     list(APPEND _cg_san_flags -fno-sanitize-recover=undefined)
   endif()
   add_compile_options(${_cg_san_flags})
   add_link_options(-fsanitize=${CELLGUARD_SANITIZE})
+  # GCC says which sanitizer runs with __SANITIZE_ADDRESS__/__SANITIZE_THREAD__ (rt's allocation
+  # counters then use the sanitizer's hooks instead of replacing malloc); clang 14 does not.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    if(CELLGUARD_SANITIZE MATCHES "address")
+      add_compile_definitions(__SANITIZE_ADDRESS__=1)
+    endif()
+    if(CELLGUARD_SANITIZE MATCHES "thread")
+      add_compile_definitions(__SANITIZE_THREAD__=1)
+    endif()
+  endif()
 endif()
+option(CELLGUARD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang, preset fuzz)" OFF)
 
 if(CELLGUARD_CLANG_TIDY)
   find_program(CELLGUARD_CLANG_TIDY_EXE NAMES clang-tidy-14 clang-tidy REQUIRED)
@@ -27,6 +41,12 @@ function(cellguard_target_defaults target)
     -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion
     -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
     -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+  if(CELLGUARD_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12's -Wmaybe-uninitialized reports false positives inside libstdc++ (std::regex's
+    # std::function states) when sanitizer instrumentation meets -O1; GCC documents that
+    # sanitizers make this warning unreliable. The Release -Werror build (CI step 4) keeps it.
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   if(CELLGUARD_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

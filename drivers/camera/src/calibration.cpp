@@ -1,7 +1,5 @@
 #include "cellguard/camera/calibration.hpp"
 
-#include <opencv2/core.hpp>
-
 #include <cmath>
 
 namespace cellguard::camera {
@@ -45,68 +43,6 @@ Calibration default_calibration(int width, int height) noexcept {
   c.intrinsics = scale_intrinsics(ref, width, height);
   c.camera_from_world = paper_camera_from_world();
   return c;
-}
-
-bool load_calibration(const std::string& path, Calibration& out, std::string& error) {
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened()) {
-      error = "cannot open calibration file '" + path + "'";
-      return false;
-    }
-    cv::Mat k;
-    cv::Mat d;
-    cv::Mat t;
-    fs["camera_matrix"] >> k;
-    fs["distortion_coefficients"] >> d;
-    fs["camera_from_world"] >> t;
-    int w = 0;
-    int h = 0;
-    fs["image_width"] >> w;
-    fs["image_height"] >> h;
-    if (k.empty() || k.rows != 3 || k.cols != 3) {
-      error = path + ": camera_matrix: missing or not 3x3";
-      return false;
-    }
-    if (!d.empty() && d.total() != 4 && d.total() != 5 && d.total() != 8) {
-      error = path + ": distortion_coefficients: must have 4, 5 or 8 values";
-      return false;
-    }
-    if (t.empty() || t.rows != 4 || t.cols != 4) {
-      error = path + ": camera_from_world: missing or not 4x4";
-      return false;
-    }
-    if (w <= 0 || h <= 0) {
-      error = path + ": image_width/image_height: missing or not positive";
-      return false;
-    }
-    k.convertTo(k, CV_64F);
-    t.convertTo(t, CV_64F);
-    Calibration c;
-    c.intrinsics.fx = k.at<double>(0, 0);
-    c.intrinsics.fy = k.at<double>(1, 1);
-    c.intrinsics.cx = k.at<double>(0, 2);
-    c.intrinsics.cy = k.at<double>(1, 2);
-    if (!d.empty()) {
-      d.convertTo(d, CV_64F);
-      d = d.reshape(1, 1);
-      for (int i = 0; i < static_cast<int>(d.total()); ++i) {
-        c.intrinsics.dist[static_cast<std::size_t>(i)] = d.at<double>(0, i);
-      }
-    }
-    c.intrinsics.width = w;
-    c.intrinsics.height = h;
-    for (int r = 0; r < 4; ++r) {
-      for (int col = 0; col < 4; ++col) {
-        c.camera_from_world(r, col) = t.at<double>(r, col);
-      }
-    }
-    out = c;
-    return true;
-  } catch (const cv::Exception& e) {
-    error = path + ": cannot parse calibration: " + e.what();
-    return false;
-  }
 }
 
 }  // namespace cellguard::camera

@@ -3,14 +3,14 @@
 #include <algorithm>
 #include <opencv2/core.hpp>
 
-#include "cellguard/driver_common/clock.hpp"
+#include "cellguard/rt/clock.hpp"
 
 namespace cellguard::camera {
 
 namespace {
 using driver_common::DriverHealth;
 using driver_common::DriverReason;
-using driver_common::monotonic_now_ns;
+using rt::monotonic_now_ns;
 constexpr std::int64_t kIdleSliceNs = 10'000'000;
 }  // namespace
 
@@ -169,7 +169,9 @@ StepResult CameraDriver::step() {
     return StepResult::kProcessed;
   }
   if ((r.flags & core::kObstacleLearning) != 0U) {
-    healthy(DriverHealth::kNotReady, DriverReason::kLearning);
+    // Blind either way: the background is being learned, or the scene changed globally in a
+    // way no lighting gain explains (SR-01: the supervisor stops on a not-ready camera).
+    healthy(DriverHealth::kNotReady, r.lighting_unknown ? DriverReason::kLightingUnknown : DriverReason::kLearning);
     return StepResult::kProcessed;
   }
   healthy(DriverHealth::kOk, DriverReason::kNone);
@@ -182,7 +184,7 @@ void CameraDriver::wait_idle() const {
   if (state_ == State::kClosed && next_open_ns_ > now) {
     until = std::min(until, next_open_ns_);
   }
-  driver_common::sleep_until_ns(until);
+  rt::sleep_until_ns(until);
 }
 
 void CameraDriver::run() {

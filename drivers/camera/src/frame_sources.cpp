@@ -9,14 +9,14 @@
 #include <vector>
 
 #include "cellguard/camera/frame_source.hpp"
-#include "cellguard/driver_common/clock.hpp"
+#include "cellguard/rt/clock.hpp"
 #include "cellguard/driver_common/shm_frames.hpp"
 
 namespace cellguard::camera {
 
 namespace {
 
-using driver_common::monotonic_now_ns;
+using rt::monotonic_now_ns;
 
 bool starts_with(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
 bool all_digits(const std::string& s) {
@@ -34,12 +34,6 @@ bool file_exists(const std::string& path) {
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
-double valid_fps(double fps) { return std::isfinite(fps) && fps > 0.0 && fps < 10000.0 ? fps : 30.0; }
-std::int64_t period_ns(double fps) { return static_cast<std::int64_t>(std::llround(1e9 / valid_fps(fps))); }
-// Stamp of frame k (0-based) of a recording: k / fps, rounded once (no accumulated rounding).
-std::int64_t recording_stamp_ns(std::uint64_t k, double fps) {
-  return static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e9 / valid_fps(fps)));
-}
 
 // ------------------------------------------------------------------------- VideoCapture
 
@@ -54,7 +48,7 @@ class VideoCaptureSource final : public FrameSource {
 
   bool open() override {
     close();
-    error_.clear();
+    clear_error();
     bool ok = false;
     try {
       switch (kind_) {
@@ -66,18 +60,18 @@ class VideoCaptureSource final : public FrameSource {
           break;
         case Kind::kFile:
           if (!file_exists(target_)) {
-            error_ = "no such file";
+            set_error("no such file");
             return false;
           }
           ok = cap_.open(target_, cv::CAP_FFMPEG);  // no probing of camera backends for a file
           break;
       }
     } catch (const cv::Exception& e) {
-      error_ = std::string("OpenCV: ") + e.what();
+      set_error("OpenCV: %s", e.what());
       return false;
     }
     if (!ok || !cap_.isOpened()) {
-      error_ = kind_ == Kind::kFile ? "cannot open or decode the video file" : "cannot open the device";
+      set_error("%s", kind_ == Kind::kFile ? "cannot open or decode the video file" : "cannot open the device");
       return false;
     }
     read_count_ = 0;
@@ -94,22 +88,22 @@ class VideoCaptureSource final : public FrameSource {
 
   GrabStatus grab(Frame& out) override {
     if (!cap_.isOpened()) {
-      error_ = "not open";
+      set_error("not open");
       return GrabStatus::kError;
     }
     bool ok = false;
     try {
       ok = cap_.read(out.image);
     } catch (const cv::Exception& e) {
-      error_ = std::string("OpenCV: ") + e.what();
+      set_error("OpenCV: %s", e.what());
       ok = false;
     }
     if (!ok) {
       if (kind_ == Kind::kFile && read_count_ > 0) {
         return GrabStatus::kEnd;
       }
-      if (error_.empty()) {
-        error_ = kind_ == Kind::kFile ? "no decodable frame in the video file" : "read failed (device lost?)";
+      if (error()[0] == '\0') {
+        set_error("%s", kind_ == Kind::kFile ? "no decodable frame in the video file" : "read failed (device lost?)");
       }
       return GrabStatus::kError;
     }
@@ -125,14 +119,12 @@ class VideoCaptureSource final : public FrameSource {
 
   [[nodiscard]] bool live() const override { return kind_ != Kind::kFile; }
   [[nodiscard]] const std::string& describe() const override { return describe_; }
-  [[nodiscard]] const std::string& error() const override { return error_; }
 
  private:
   Kind kind_;
   std::string target_;
   SourceOptions opt_;
   std::string describe_;
-  std::string error_;
   cv::VideoCapture cap_;
   std::uint64_t read_count_{0};
   double fps_{30.0};
@@ -206,7 +198,7 @@ class ImageSequenceSource final : public FrameSource {
       : pattern_(std::move(pattern)), parsed_(std::move(parsed)), opt_(opt), describe_("images:" + pattern_) {}
 
   bool open() override {
-    error_.clear();
+    clear_error();
     for (std::uint64_t n = 0; n <= opt_.first_index_search; ++n) {
       if (file_exists(parsed_.name(n))) {
         first_ = n;
@@ -214,7 +206,7 @@ class ImageSequenceSource final : public FrameSource {
         return true;
       }
     }
-    error_ = "image pattern matches no file (numbers 0.." + std::to_string(opt_.first_index_search) + " tried)";
+    set_error("image pattern matches no file (numbers 0..%llu tried)", static_cast<unsigned long long>(opt_.first_index_search));
     return false;
   }
   void close() override {}
@@ -233,7 +225,7 @@ class ImageSequenceSource final : public FrameSource {
       out.image.release();  // alpha images are not camera frames; flag bad
     }
     if (out.image.empty()) {
-      error_ = "unreadable image '" + name + "'";
+      set_error("unreadable image '%s'", name.c_str());
     }
     out.index = next_;
     out.stamp_ns = recording_stamp_ns(next_ - first_, opt_.recording_fps);
@@ -243,14 +235,12 @@ class ImageSequenceSource final : public FrameSource {
 
   [[nodiscard]] bool live() const override { return false; }
   [[nodiscard]] const std::string& describe() const override { return describe_; }
-  [[nodiscard]] const std::string& error() const override { return error_; }
 
  private:
   std::string pattern_;
   Pattern parsed_;
   SourceOptions opt_;
   std::string describe_;
-  std::string error_;
   std::uint64_t first_{0};
   std::uint64_t next_{0};
 };
@@ -262,10 +252,10 @@ class ShmSource final : public FrameSource {
   ShmSource(std::string name, const SourceOptions& opt) : name_(std::move(name)), opt_(opt), describe_("shm:" + name_) {}
 
   bool open() override {
-    error_.clear();
+    clear_error();
     const auto e = reader_.open(name_.c_str());
     if (e != driver_common::ShmError::kOk) {
-      error_ = driver_common::to_string(e);
+      set_error("%s", driver_common::to_string(e));
       return false;
     }
     buffer_.assign(reader_.max_frame_bytes(), 0);  // at (re)open only
@@ -276,7 +266,7 @@ class ShmSource final : public FrameSource {
 
   GrabStatus grab(Frame& out) override {
     if (!reader_.is_open()) {
-      error_ = "not open";
+      set_error("not open");
       return GrabStatus::kError;
     }
     const std::int64_t deadline = monotonic_now_ns() + opt_.poll_timeout_ns;
@@ -294,13 +284,13 @@ class ShmSource final : public FrameSource {
         } else if (info.format == driver_common::PixelFormat::kBgr8) {
           out.image = cv::Mat(h, w, CV_8UC3, buffer_.data());
         } else {
-          error_ = "depth frame on a camera segment";
+          set_error("depth frame on a camera segment");
           out.image.release();
         }
         return GrabStatus::kFrame;
       }
       if (e == driver_common::ShmError::kBadHeader || e == driver_common::ShmError::kBufferTooSmall) {
-        error_ = driver_common::to_string(e);
+        set_error("%s", driver_common::to_string(e));
         last_seq_ = reader_.latest_seq();  // do not re-read the same bad frame
         out.index = last_seq_;
         out.stamp_ns = monotonic_now_ns();
@@ -310,83 +300,20 @@ class ShmSource final : public FrameSource {
       if (monotonic_now_ns() >= deadline) {
         return GrabStatus::kNoFrame;
       }
-      driver_common::sleep_until_ns(monotonic_now_ns() + 1'000'000);
+      rt::sleep_until_ns(monotonic_now_ns() + 1'000'000);
     }
   }
 
   [[nodiscard]] bool live() const override { return true; }
   [[nodiscard]] const std::string& describe() const override { return describe_; }
-  [[nodiscard]] const std::string& error() const override { return error_; }
 
  private:
   std::string name_;
   SourceOptions opt_;
   std::string describe_;
-  std::string error_;
   driver_common::ShmFrameReader reader_;
   std::vector<unsigned char> buffer_;
   std::uint64_t last_seq_{0};
-};
-
-// ------------------------------------------------------------------------- synthetic
-
-class SyntheticSource final : public FrameSource {
- public:
-  SyntheticSource(const core::CameraModel& camera, SceneFn fn, const SyntheticOptions& opt)
-      : camera_(camera), fn_(std::move(fn)), opt_(opt), describe_("synthetic") {}
-
-  bool open() override {
-    error_.clear();
-    const auto st = renderer_.init(camera_, opt_.render);
-    if (!st.ok()) {
-      error_ = std::string("renderer: ") + st.field + ": " + st.reason;
-      return false;
-    }
-    if (!fn_) {
-      error_ = "no scene function";
-      return false;
-    }
-    index_ = 0;
-    next_ns_ = monotonic_now_ns();
-    return true;
-  }
-  void close() override {}
-
-  GrabStatus grab(Frame& out) override {
-    ++index_;
-    std::int64_t stamp = 0;
-    if (opt_.real_time) {
-      driver_common::sleep_until_ns(next_ns_);
-      stamp = monotonic_now_ns();
-      next_ns_ += period_ns(opt_.fps);
-    } else {
-      stamp = opt_.start_stamp_ns + recording_stamp_ns(index_ - 1, opt_.fps);
-    }
-    scene_.clear_primitives();
-    scene_.stamp_ns = stamp;
-    if (!fn_(stamp, index_, scene_)) {
-      return GrabStatus::kEnd;
-    }
-    renderer_.render(scene_, out.image);
-    out.stamp_ns = stamp;
-    out.index = index_;
-    return GrabStatus::kFrame;
-  }
-
-  [[nodiscard]] bool live() const override { return opt_.real_time; }
-  [[nodiscard]] const std::string& describe() const override { return describe_; }
-  [[nodiscard]] const std::string& error() const override { return error_; }
-
- private:
-  core::CameraModel camera_;
-  SceneFn fn_;
-  SyntheticOptions opt_;
-  std::string describe_;
-  std::string error_;
-  sim::CameraRenderer renderer_;
-  sim::Scene scene_{};
-  std::uint64_t index_{0};
-  std::int64_t next_ns_{0};
 };
 
 }  // namespace
@@ -436,9 +363,5 @@ std::unique_ptr<FrameSource> make_frame_source(const std::string& spec, const So
   return std::make_unique<VideoCaptureSource>(Kind::kFile, spec, options);
 }
 
-std::unique_ptr<FrameSource> make_synthetic_source(const core::CameraModel& camera, SceneFn scene_fn,
-                                                   const SyntheticOptions& options) {
-  return std::make_unique<SyntheticSource>(camera, std::move(scene_fn), options);
-}
 
 }  // namespace cellguard::camera

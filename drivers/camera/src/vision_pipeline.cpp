@@ -14,6 +14,18 @@ using core::Status;
 using core::StatusCode;
 
 constexpr std::size_t kContourReserve = 256;  // outer vector capacity kept across frames
+// Gain estimate (README "Background upkeep and lighting"): every kGainStep-th pixel of every
+// kGainStep-th row; background values outside [kGainMinGrey, kGainMaxGrey] say little about a gain
+// (dark: noise dominates the ratio; bright: clipping).
+constexpr int kGainStep = 8;
+constexpr float kGainMinGrey = 16.0F;
+constexpr float kGainMaxGrey = 245.0F;
+constexpr std::size_t kGainMinSamples = 64;  // fewer usable samples: no gain measured (1)
+constexpr double kGainDeadband = 0.01;       // |gain - 1| below this: not applied (noise)
+// The selective update (guard dilation + running average, ~1.4 M instructions at 640x480) runs on
+// every kUpdateEvery-th trusted frame with the weight of kUpdateEvery frames: the same time
+// constant at a quarter of the cost (README "Background upkeep and lighting", cost).
+constexpr std::uint32_t kUpdateEvery = 4;
 
 int cv_shape(KernelShape s) {
   switch (s) {
@@ -68,6 +80,18 @@ Status VisionPipeline::init(const CameraParams& params, const core::CameraModel&
   }
   acc_.create(work_h_, work_w_, CV_32FC1);
   background_.create(work_h_, work_w_, CV_8UC1);
+  bgf_.create(work_h_, work_w_, CV_32FC1);
+  guard_.create(work_h_, work_w_, CV_8UC1);
+  learn_.create(work_h_, work_w_, CV_8UC1);
+  guard_kernel_ = cv::getStructuringElement(cv::MORPH_RECT,
+                                            cv::Size(2 * params.background_guard_px + 1, 2 * params.background_guard_px + 1));
+  samples_.clear();
+  samples_.reserve(static_cast<std::size_t>((work_w_ + kGainStep - 1) / kGainStep) *
+                   static_cast<std::size_t>((work_h_ + kGainStep - 1) / kGainStep));
+  gain_corrections_ = 0;
+  lighting_unknown_frames_ = 0;
+  update_weight_ = 1.0 - std::pow(1.0 - params.background_update_rate, static_cast<double>(kUpdateEvery));
+  upkeep_phase_ = 0;
   diff_.create(work_h_, work_w_, CV_8UC1);
   mask_.create(work_h_, work_w_, CV_8UC1);
   morph_tmp_.create(work_h_, work_w_, CV_8UC1);
@@ -85,6 +109,7 @@ void VisionPipeline::relearn() noexcept {
   learned_ = 0;
   good_seen_ = 0;
   acc_.setTo(0.0);
+  guard_.setTo(0);
   have_prev_ = false;
   identical_run_ = 0;
   last_valid_ = false;
@@ -110,15 +135,64 @@ double VisionPipeline::choose_threshold_and_apply() {
     }
     case ThresholdPolicy::kOtsu: {
       t = cv::threshold(diff_, mask_, 0.0, 255.0, cv::THRESH_BINARY | cv::THRESH_OTSU);
-      if (t >= params_.otsu_floor) {
+      if (t >= params_.otsu_floor && t <= params_.otsu_ceiling) {
         return t;  // mask_ already holds the Otsu result
       }
-      t = params_.otsu_floor;  // noise only: Otsu splits the noise; the floor stops that
+      // Below the floor: noise only, Otsu splits the noise. Above the ceiling: Otsu split the
+      // objects themselves (a weak one fell below the split and would vanish); the ceiling keeps
+      // every object of at least that contrast.
+      t = std::clamp(t, params_.otsu_floor, params_.otsu_ceiling);
       break;
     }
   }
   cv::threshold(diff_, mask_, t, 255.0, cv::THRESH_BINARY);
   return t;
+}
+
+namespace {
+// Calls fn(frame value, background value) for every usable sample of the gain grid.
+template <class F>
+void for_each_gain_sample(const cv::Mat& work, const cv::Mat& bg, const cv::Mat& guard, F&& fn) {
+  for (int y = kGainStep / 2; y < work.rows; y += kGainStep) {
+    const auto* f = work.ptr<std::uint8_t>(y);
+    const auto* b = bg.ptr<std::uint8_t>(y);
+    const auto* g = guard.ptr<std::uint8_t>(y);
+    for (int x = kGainStep / 2; x < work.cols; x += kGainStep) {
+      const float bv = b[x];
+      if (g[x] == 0 && bv >= kGainMinGrey && bv <= kGainMaxGrey && f[x] != 255) {
+        fn(static_cast<float>(f[x]), bv);
+      }
+    }
+  }
+}
+}  // namespace
+
+double VisionPipeline::estimate_gain(const cv::Mat& work, double& agreement) {
+  samples_.clear();
+  for_each_gain_sample(work, background_, guard_, [this](float f, float b) { samples_.push_back(f / b); });
+  agreement = 1.0;
+  if (samples_.size() < kGainMinSamples) {
+    return 1.0;  // nearly everything guarded or dark: the detection mask decides (global_fraction)
+  }
+  const std::size_t n = samples_.size();
+  const auto mid = samples_.begin() + static_cast<std::ptrdiff_t>(n / 2);
+  std::nth_element(samples_.begin(), mid, samples_.end());
+  const double gain = *mid;
+  // Explained: after the gain, the sample would not be foreground (below the noise floor).
+  const double floor = params_.threshold_policy == ThresholdPolicy::kFixed ? params_.fixed_threshold : params_.otsu_floor;
+  std::size_t explained = 0;
+  for_each_gain_sample(work, background_, guard_, [&](float f, float b) {
+    explained += std::abs(static_cast<double>(f) - gain * static_cast<double>(b)) < floor ? 1U : 0U;
+  });
+  agreement = static_cast<double>(explained) / static_cast<double>(n);
+  return gain;
+}
+
+void VisionPipeline::update_background(const cv::Mat& work) {
+  // Selective update: only where nothing was detected (guard_ = detections grown by guard_px).
+  cv::bitwise_not(guard_, learn_);
+  cv::accumulateWeighted(work, bgf_, update_weight_, learn_);
+  bgf_.convertTo(background_, CV_8U);
 }
 
 bool VisionPipeline::to_world(const core::PixelRect& r, core::Obstacle& o) const noexcept {
@@ -208,7 +282,8 @@ ProcessResult VisionPipeline::process(const cv::Mat& image, std::int64_t stamp_n
         cv::accumulate(work, acc_);
         ++learned_;
         if (!learning()) {
-          acc_.convertTo(background_, CV_8U, 1.0 / params_.background_frames);
+          acc_.convertTo(bgf_, CV_32F, 1.0 / params_.background_frames);
+          bgf_.convertTo(background_, CV_8U);
         }
       }
     }
@@ -217,8 +292,33 @@ ProcessResult VisionPipeline::process(const cv::Mat& image, std::int64_t stamp_n
     return res;
   }
 
+  // Global lighting (README "Background upkeep and lighting"): a change of the whole scene's
+  // brightness is measured as one gain against the background and applied to all of it, pixels
+  // under objects included, so objects in view stay detected; a change no gain explains makes
+  // the frame blind (kObstacleLearning: the supervisor stops), never "no obstacles".
+  bool unknown = false;
+  if (!identical && params_.lighting_compensate) {
+    double agreement = 1.0;
+    const double g = estimate_gain(work, agreement);
+    if (agreement < params_.lighting_agreement) {
+      unknown = true;
+    } else if (std::abs(g - 1.0) > kGainDeadband) {
+      bgf_.convertTo(bgf_, CV_32F, g);
+      bgf_.convertTo(background_, CV_8U);
+      ++gain_corrections_;
+      res.gain = g;
+    }
+  }
   cv::absdiff(work, background_, diff_);
   out.threshold = choose_threshold_and_apply();
+  const double share = static_cast<double>(cv::countNonZero(mask_)) / static_cast<double>(mask_.total());
+  unknown = unknown || share > params_.lighting_global_fraction;
+  // An untrusted frame leaves the guard as it was (the last trusted detections).
+  const bool keep_up = !identical && !unknown && (params_.background_update_rate > 0.0 || params_.lighting_compensate) &&
+                       ++upkeep_phase_ % kUpdateEvery == 0;
+  if (keep_up) {
+    cv::dilate(mask_, guard_, guard_kernel_);  // raw detections, grown: never learned, no gain samples
+  }
   if (params_.morph_iterations > 0) {
     cv::erode(mask_, morph_tmp_, kernel_, cv::Point(-1, -1), params_.morph_iterations);
     cv::dilate(morph_tmp_, mask_, kernel_, cv::Point(-1, -1), params_.morph_iterations);
@@ -261,6 +361,13 @@ ProcessResult VisionPipeline::process(const cv::Mat& image, std::int64_t stamp_n
     out.obstacles[pos] = o;
   }
   out.count = kept;
+  if (unknown) {
+    out.flags |= core::kObstacleLearning;  // blind: the blobs are reported, the frame is not trusted
+    res.lighting_unknown = true;
+    ++lighting_unknown_frames_;
+  } else if (keep_up && params_.background_update_rate > 0.0) {
+    update_background(work);
+  }
   if (out.dropped > 0) {
     out.flags |= core::kObstacleTruncated;
   }

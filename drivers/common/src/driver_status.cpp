@@ -17,6 +17,7 @@ const char* to_string(DriverReason r) noexcept {
     case DriverReason::kInvalidData: return "invalid data";
     case DriverReason::kProcessingError: return "processing error";
     case DriverReason::kStopped: return "stopped";
+    case DriverReason::kLightingUnknown: return "lighting change not explained by a gain";
   }
   return "unknown";
 }

@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <cstring>
 
-#include "cellguard/driver_common/clock.hpp"
+#include "cellguard/rt/clock.hpp"
 
 namespace cellguard::driver_common {
 
@@ -169,7 +169,7 @@ ShmError ShmFrameWriter::create(const char* name, std::uint32_t slot_count,
   store(h->max_frame_bytes, max_frame_bytes, std::memory_order_relaxed);
   store(h->slot_stride, stride, std::memory_order_relaxed);
   store(h->total_bytes, total, std::memory_order_relaxed);
-  store(h->generation, static_cast<std::uint64_t>(monotonic_now_ns()), std::memory_order_relaxed);
+  store(h->generation, static_cast<std::uint64_t>(rt::monotonic_now_ns()), std::memory_order_relaxed);
   store(h->latest_seq, 0, std::memory_order_relaxed);
   store(h->writer_heartbeat_ns, 0, std::memory_order_relaxed);
   // Magic last: a reader that opens mid-initialisation sees a bad segment and retries.
@@ -214,7 +214,7 @@ ShmError ShmFrameWriter::write(const FrameInfo& info, const void* data, std::uin
   copy_in(payload, static_cast<const unsigned char*>(data), bytes);
   store(sh->lock, lock + 2, std::memory_order_release);
   store(h->latest_seq, s, std::memory_order_release);
-  store(h->writer_heartbeat_ns, static_cast<std::uint64_t>(monotonic_now_ns()), std::memory_order_relaxed);
+  store(h->writer_heartbeat_ns, static_cast<std::uint64_t>(rt::monotonic_now_ns()), std::memory_order_relaxed);
   seq_ = s;
   return ShmError::kOk;
 }

@@ -42,6 +42,11 @@ struct Verdict {
   [[nodiscard]] RxError result() const noexcept { return non_finite ? RxError::kNonFinite : first; }
 };
 
+// A link point moving 100x faster than the commanded TCP velocity is not a plausible map entry;
+// no robot brakes harder than 1000 m/s^2.
+constexpr double kMaxMapEntry = 100.0;
+constexpr double kMaxStopDecelMps2 = 1000.0;
+
 constexpr bool valid_mode(std::uint8_t m) noexcept {
   return m <= static_cast<std::uint8_t>(core::SafetyMode::kProtectiveStop);
 }
@@ -63,6 +68,7 @@ const char* to_string(RxError e) noexcept {
     case RxError::kCapacity: return "capacity";
     case RxError::kInconsistent: return "inconsistent";
     case RxError::kSequence: return "sequence";
+    case RxError::kNoClock: return "no_clock";
     case RxError::kCount: break;
   }
   return "unknown";
@@ -117,8 +123,19 @@ void to_wire(const core::RobotState& in, wire::RobotState& out) noexcept {
   out.capsule_count = n;
   for (std::size_t i = 0; i < core::kMaxCapsules; ++i) {
     const core::Capsule& k = in.capsules[i];
-    out.capsules[i] = i < n ? wire::Capsule{w(k.a_m), w(k.b_m), k.radius_m} : wire::Capsule{};
+    wire::Capsule& o = out.capsules[i];
+    o = wire::Capsule{};
+    if (i >= n) continue;
+    o.a_m = w(k.a_m);
+    o.b_m = w(k.b_m);
+    o.radius_m = k.radius_m;
+    o.vel_a_mps = w(k.vel_a_mps);
+    o.vel_b_mps = w(k.vel_b_mps);
+    std::memcpy(o.map_a, k.map_a.data(), sizeof o.map_a);
+    std::memcpy(o.map_b, k.map_b.data(), sizeof o.map_b);
+    o.flags = k.flags;
   }
+  out.stop_decel_mps2 = in.stop_decel_mps2;
   out.applied_override_seq = in.applied_override_seq;
 }
 
@@ -218,8 +235,25 @@ RxError from_wire(const wire::RobotState& in, const InputLimits& lim, core::Robo
       } else if (!(k.radius_m >= 0.0 && k.radius_m <= lim.max_position_m)) {
         v.add(RxError::kOutOfRange);
       }
+      v.add(check_vel(k.vel_a_mps, lim.max_speed_mps));
+      v.add(check_vel(k.vel_b_mps, lim.max_speed_mps));
+      for (const double* m : {k.map_a, k.map_b}) {
+        for (int e = 0; e < 9; ++e) {
+          if (!std::isfinite(m[e])) {
+            v.add(RxError::kNonFinite);
+          } else if (std::fabs(m[e]) > kMaxMapEntry) {
+            v.add(RxError::kOutOfRange);
+          }
+        }
+      }
     }
   }
+  if (!std::isfinite(in.stop_decel_mps2)) {
+    v.add(RxError::kNonFinite);
+  } else if (!(in.stop_decel_mps2 >= 0.0 && in.stop_decel_mps2 <= kMaxStopDecelMps2)) {
+    v.add(RxError::kOutOfRange);
+  }
+  if ((in.flags & core::kRecordRejectMask) != 0U) v.add(RxError::kBadCode);  // the loop's marker bits
   if (const RxError e = v.result(); e != RxError::kNone) return e;
   out = core::RobotState{};
   out.stamp_ns = in.stamp_ns;
@@ -233,8 +267,17 @@ RxError from_wire(const wire::RobotState& in, const InputLimits& lim, core::Robo
   out.capsule_count = in.capsule_count;
   for (std::uint32_t i = 0; i < in.capsule_count; ++i) {
     const wire::Capsule& k = in.capsules[i];
-    out.capsules[i] = core::Capsule{c(k.a_m), c(k.b_m), k.radius_m};
+    core::Capsule& o = out.capsules[i];
+    o.a_m = c(k.a_m);
+    o.b_m = c(k.b_m);
+    o.radius_m = k.radius_m;
+    o.vel_a_mps = c(k.vel_a_mps);
+    o.vel_b_mps = c(k.vel_b_mps);
+    std::memcpy(o.map_a.data(), k.map_a, sizeof k.map_a);
+    std::memcpy(o.map_b.data(), k.map_b, sizeof k.map_b);
+    o.flags = k.flags;
   }
+  out.stop_decel_mps2 = in.stop_decel_mps2;
   out.applied_override_seq = in.applied_override_seq;
   return RxError::kNone;
 }
@@ -255,6 +298,7 @@ RxError from_wire(const wire::ObstacleFrame& in, const InputLimits& lim, core::O
     }
     if (o.px.w < 0 || o.px.h < 0 || o.area_px < 0) v.add(RxError::kOutOfRange);
   }
+  if ((in.flags & core::kRecordRejectMask) != 0U) v.add(RxError::kBadCode);  // the loop's marker bits
   if (const RxError e = v.result(); e != RxError::kNone) return e;
   out.stamp_ns = in.stamp_ns;
   out.seq = in.seq;
@@ -280,19 +324,33 @@ RxError from_wire(const wire::ObstacleFrame& in, const InputLimits& lim, core::O
   return RxError::kNone;
 }
 
+namespace {
+/// An IDL boolean as its byte (0 or 1). Cyclone's CDR check refuses other values on the
+/// network, but a sample that bypasses it (shared memory delivers the writer's bytes) could
+/// hold any byte, and reading that as a bool is undefined behaviour (found by fuzzing, SR-14).
+constexpr std::uint8_t kBadBool = 0xFF;
+std::uint8_t wire_bool(const bool& b) noexcept {
+  std::uint8_t v = 0;
+  std::memcpy(&v, &b, 1);
+  return v <= 1 ? v : kBadBool;
+}
+}  // namespace
+
 RxError from_wire(const wire::SkeletonFrame& in, const InputLimits& lim, core::SkeletonFrame& out) noexcept {
   if (in.count > core::kMaxPersons) return RxError::kCapacity;
   Verdict v;
   for (std::uint32_t p = 0; p < in.count; ++p) {
     for (const wire::Joint& j : in.persons[p].joints) {
+      if (wire_bool(j.valid) == kBadBool) v.add(RxError::kBadCode);
       if (!(std::isfinite(j.u_px) && std::isfinite(j.v_px) && std::isfinite(j.confidence))) {
         v.add(RxError::kNonFinite);
       } else if (!(j.confidence >= 0.0F && j.confidence <= 1.0F)) {
         v.add(RxError::kOutOfRange);
       }
-      if (j.valid) v.add(check_pos(j.pos_m, lim.max_position_m));
+      if (wire_bool(j.valid) == 1) v.add(check_pos(j.pos_m, lim.max_position_m));
     }
   }
+  if ((in.flags & core::kRecordRejectMask) != 0U) v.add(RxError::kBadCode);  // the loop's marker bits
   if (const RxError e = v.result(); e != RxError::kNone) return e;
   out.stamp_ns = in.stamp_ns;
   out.seq = in.seq;
@@ -308,11 +366,12 @@ RxError from_wire(const wire::SkeletonFrame& in, const InputLimits& lim, core::S
       const wire::Joint& sj = s.joints[j];
       core::Joint& dj = d.joints[j];
       // An invalid joint's position is not used; zero it so garbage never travels further.
-      dj.pos_m = sj.valid ? c(sj.pos_m) : Vec3{};
+      const bool valid = wire_bool(sj.valid) == 1;
+      dj.pos_m = valid ? c(sj.pos_m) : Vec3{};
       dj.u_px = sj.u_px;
       dj.v_px = sj.v_px;
       dj.confidence = sj.confidence;
-      dj.valid = sj.valid ? 1 : 0;
+      dj.valid = valid ? 1 : 0;
     }
   }
   return RxError::kNone;

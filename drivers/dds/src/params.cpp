@@ -5,10 +5,7 @@ namespace cellguard::link {
 core::Status validate(const LinkParams& p) noexcept {
   using core::Status;
   using core::StatusCode;
-  // DDSI maps a domain id to UDP ports; 232 is the largest id the default port mapping allows.
-  if (p.domain_id > 232) {
-    return Status::error(StatusCode::kOutOfRange, "link.domain_id", "must be in [0, 232]");
-  }
+  if (const Status s = core::check_table(kLinkTable, &p); !s.ok()) return s;
   if (p.partition.size() > 63) {
     return Status::error(StatusCode::kOutOfRange, "link.partition", "must be at most 63 characters");
   }
@@ -19,20 +16,9 @@ core::Status validate(const LinkParams& p) noexcept {
                            "must not contain wildcard characters (* ? [ ] \\)");
     }
   }
-  if (!(p.override_deadline_ns >= 1'000'000 && p.override_deadline_ns <= 1'000'000'000)) {
-    return Status::error(StatusCode::kOutOfRange, "link.override_deadline_ms", "must be in [1, 1000] ms");
-  }
-  if (!(p.override_lease_ns >= p.override_deadline_ns && p.override_lease_ns <= 10'000'000'000)) {
+  if (p.override_lease_ns < p.override_deadline_ns) {
     return Status::error(StatusCode::kInconsistent, "link.override_lease_ms",
                          "must be at least link.override_deadline_ms and at most 10000 ms");
-  }
-  if (!(p.robot_state_deadline_ns >= 1'000'000 && p.robot_state_deadline_ns <= 1'000'000'000)) {
-    return Status::error(StatusCode::kOutOfRange, "link.robot_state_deadline_ms", "must be in [1, 1000] ms");
-  }
-  if (!(p.diagnostics_period_ns == 0 ||
-        (p.diagnostics_period_ns >= 10'000'000 && p.diagnostics_period_ns <= 60'000'000'000))) {
-    return Status::error(StatusCode::kOutOfRange, "link.diagnostics_period_ms",
-                         "must be 0 (off) or in [10, 60000] ms");
   }
   if (p.publish_obstacles && p.subscribe_obstacles) {
     return Status::error(StatusCode::kInconsistent, "link.publish_obstacles",
@@ -41,6 +27,11 @@ core::Status validate(const LinkParams& p) noexcept {
   if (p.publish_skeletons && p.subscribe_skeletons) {
     return Status::error(StatusCode::kInconsistent, "link.publish_skeletons",
                          "a controller that takes its Kinect stream from DDS has no local frames to publish");
+  }
+  if (const Status s = validate(p.security); !s.ok()) return s;
+  // Cyclone's access-control plugin reads domain ids up to 230 in governance and permissions.
+  if (p.security.enabled && p.domain_id > 230) {
+    return Status::error(StatusCode::kOutOfRange, "link.domain_id", "must be in [0, 230] when link.security.enabled is true");
   }
   return Status::success();
 }

@@ -1,33 +1,34 @@
 #include "cellguard/link/publisher.hpp"
 
+#include "dds/dds.h"
+
 #include <ctime>
 
 #include "cellguard/link/mapping.hpp"
+#include "cellguard/rt/clock.hpp"
 
 namespace cellguard::link {
 
 namespace {
-std::int64_t now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 // Wake at least this often with nothing queued, for diagnostics and shutdown.
 constexpr std::int64_t kIdleWakeNs = 10'000'000;
 }  // namespace
 
 OutputPublisher::OutputPublisher(Participant& participant, Sources sources)
     : participant_(participant), src_(std::move(sources)) {
-  if (src_.outputs == nullptr) {
-    throw LinkError("OutputPublisher: an output source is required");
+  // A controller publishes its loop's outputs; a sensor node (no loop) only frames.
+  if (src_.outputs == nullptr && src_.obstacles == nullptr && src_.skeletons == nullptr) {
+    throw LinkError("OutputPublisher: nothing to publish (no output and no frame source)");
   }
   if (src_.doorbell == nullptr && !(src_.poll_ns > 0 && src_.poll_ns <= 10'000'000)) {
     throw LinkError("OutputPublisher: without a doorbell, poll_ns must be in (0, 10 ms]");
   }
   const LinkParams& p = participant_.params();
-  wire::VelocityOverride vo{};
-  override_ = RegisteredWriter(participant_, Topic::kVelocityOverride, &vo);
-  if (p.publish_safety_state) {
+  if (src_.outputs != nullptr) {
+    wire::VelocityOverride vo{};
+    override_ = RegisteredWriter(participant_, Topic::kVelocityOverride, &vo);
+  }
+  if (src_.outputs != nullptr && p.publish_safety_state) {
     wire::SafetyState ss{};
     state_ = RegisteredWriter(participant_, Topic::kSafetyState, &ss);
   }
@@ -105,6 +106,19 @@ void OutputPublisher::publish_diagnostics(std::int64_t t_ns) noexcept {
   w.overrides_published = counters_.overrides.load(std::memory_order_relaxed);
   w.publish_errors = counters_.write_errors.load(std::memory_order_relaxed);
   w.ring_drops = d.ring_drops;
+  for (std::size_t i = 0; i < core::kStreamCount; ++i) {
+    w.stream_delay_ns[i] = d.stream_delay_ns[i];
+    w.stream_delay_bound_ns[i] = d.stream_delay_bound_ns[i];
+    w.stream_delay_max_ns[i] = d.stream_delay_max_ns[i];
+    w.node_driver_health[i] = d.node_driver_health[i];
+    w.node_pipeline_ns[i] = d.node_pipeline_ns[i];
+  }
+  static_assert(sizeof w.invalid_by_reason / sizeof w.invalid_by_reason[0] == core::kStreamCount * core::kInvalidReasonCount);
+  for (std::size_t s = 0; s < core::kStreamCount; ++s) {
+    for (std::size_t r = 0; r < core::kInvalidReasonCount; ++r) {
+      w.invalid_by_reason[s * core::kInvalidReasonCount + r] = d.invalid_by_reason[s][r];
+    }
+  }
   if (diag_.write(&w) < 0) {
     counters_.write_errors.fetch_add(1, std::memory_order_relaxed);
   } else {
@@ -114,7 +128,7 @@ void OutputPublisher::publish_diagnostics(std::int64_t t_ns) noexcept {
 
 void OutputPublisher::run() noexcept {
   const std::int64_t diag_period = participant_.params().diagnostics_period_ns;
-  std::int64_t next_diag = now_ns() + diag_period;
+  std::int64_t next_diag = rt::monotonic_now_ns() + diag_period;
   // Frame samples live here for the thread's life: allocated once, before the loop.
   auto obstacle_wire = std::make_unique<wire::ObstacleFrame>();
   auto skeleton_wire = std::make_unique<wire::SkeletonFrame>();
@@ -124,7 +138,7 @@ void OutputPublisher::run() noexcept {
   while (true) {
     const std::uint32_t seen = src_.doorbell != nullptr ? src_.doorbell->count() : 0U;
     bool any = false;
-    while (src_.outputs->try_pop(out)) {
+    while (src_.outputs != nullptr && src_.outputs->try_pop(out)) {
       publish(out);
       any = true;
     }
@@ -154,28 +168,28 @@ void OutputPublisher::run() noexcept {
         any = true;
       }
     }
-    const std::int64_t t = now_ns();
+    const std::int64_t t = rt::monotonic_now_ns();
     if (diag_ && t >= next_diag) {
       publish_diagnostics(t);
       next_diag = t + diag_period;
     }
     if (stop_.load(std::memory_order_acquire)) {
       // Drain whatever the loop pushed before it stopped, then leave.
-      while (src_.outputs->try_pop(out)) publish(out);
+      while (src_.outputs != nullptr && src_.outputs->try_pop(out)) publish(out);
       return;
     }
     if (!any) {
       if (src_.doorbell != nullptr) {
         src_.doorbell->wait(seen, kIdleWakeNs);
       } else {
-        timespec ts{0, static_cast<long>(src_.poll_ns)};
-        nanosleep(&ts, nullptr);
+        rt::sleep_for_ns(src_.poll_ns);
       }
     }
   }
 }
 
 bool OutputPublisher::publish_final_stop(std::int64_t t_ns, std::int64_t ack_timeout_ns) {
+  if (!override_) return false;  // a sensor node commands nothing
   core::TickOutputs out;
   out.state = last_state_;
   out.state.stamp_ns = t_ns;

@@ -1,6 +1,12 @@
 #include "cellguard/link/qos.hpp"
 
+#include "dds/dds.h"
+
 namespace cellguard::link {
+
+static_assert(kMaxBlockingNs == DDS_MSECS(1));
+
+void QosDeleter::operator()(dds_qos* q) const noexcept { dds_delete_qos(q); }
 
 QosPtr make_qos(Topic t, Role r, const LinkParams& p) {
   QosPtr q(dds_create_qos());
@@ -35,6 +41,14 @@ QosPtr make_qos(Topic t, Role r, const LinkParams& p) {
       // Every frame is a measurement for the tracker: keep a few.
       dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, r == Role::kWriter ? kFrameWriterDepth : kFrameReaderDepth);
       break;
+    case Topic::kClockProbe:
+    case Topic::kClockEcho:
+      // A probe or echo that must be resent is worthless (its stamps measure the resend):
+      // best effort, and a reader keeps a few in case several arrive in one wake-up.
+      dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+      if (r == Role::kReader) dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, kFrameReaderDepth);
+      break;
+    case Topic::kNodeHealth:
     case Topic::kDiagnostics:
     case Topic::kCount:
       break;

@@ -1,6 +1,7 @@
 #include "cellguard/link/topics.hpp"
 
 #include "cellguard/link/wire.hpp"
+#include "dds/dds.h"
 
 namespace cellguard::link {
 
@@ -13,6 +14,9 @@ const char* topic_base_name(Topic t) noexcept {
     case Topic::kSkeletons: return "cellguard/skeletons";
     case Topic::kExternalSkeletons: return "cellguard/external_skeletons";
     case Topic::kDiagnostics: return "cellguard/diagnostics";
+    case Topic::kNodeHealth: return "cellguard/node_health";
+    case Topic::kClockProbe: return "cellguard/clock_probe";
+    case Topic::kClockEcho: return "cellguard/clock_echo";
     case Topic::kCount: break;
   }
   return "cellguard/invalid";
@@ -23,7 +27,7 @@ std::string topic_name(Topic t, Naming n) {
   return n == Naming::kRos2 ? std::string("rt/") + topic_base_name(t) : std::string(topic_base_name(t));
 }
 
-const dds_topic_descriptor_t& topic_descriptor(Topic t, Naming n) noexcept {
+const dds_topic_descriptor& topic_descriptor(Topic t, Naming n) noexcept {
   const bool ros = n == Naming::kRos2;
   switch (t) {
     case Topic::kSafetyState:
@@ -37,6 +41,12 @@ const dds_topic_descriptor_t& topic_descriptor(Topic t, Naming n) noexcept {
     case Topic::kSkeletons:
     case Topic::kExternalSkeletons:
       return ros ? cellguard_msgs_msg_dds__SkeletonFrame__desc : cellguard_msg_SkeletonFrame_desc;
+    case Topic::kNodeHealth:
+      return ros ? cellguard_msgs_msg_dds__NodeHealth__desc : cellguard_msg_NodeHealth_desc;
+    case Topic::kClockProbe:
+      return ros ? cellguard_msgs_msg_dds__ClockProbe__desc : cellguard_msg_ClockProbe_desc;
+    case Topic::kClockEcho:
+      return ros ? cellguard_msgs_msg_dds__ClockEcho__desc : cellguard_msg_ClockEcho_desc;
     case Topic::kDiagnostics:
     case Topic::kCount:
       break;
@@ -52,5 +62,8 @@ static_assert(sizeof(cellguard_msg_RobotState) == sizeof(cellguard_msgs_msg_dds_
 static_assert(sizeof(cellguard_msg_ObstacleFrame) == sizeof(cellguard_msgs_msg_dds__ObstacleFrame_));
 static_assert(sizeof(cellguard_msg_SkeletonFrame) == sizeof(cellguard_msgs_msg_dds__SkeletonFrame_));
 static_assert(sizeof(cellguard_msg_Diagnostics) == sizeof(cellguard_msgs_msg_dds__Diagnostics_));
+static_assert(sizeof(cellguard_msg_NodeHealth) == sizeof(cellguard_msgs_msg_dds__NodeHealth_));
+static_assert(sizeof(cellguard_msg_ClockProbe) == sizeof(cellguard_msgs_msg_dds__ClockProbe_));
+static_assert(sizeof(cellguard_msg_ClockEcho) == sizeof(cellguard_msgs_msg_dds__ClockEcho_));
 
 }  // namespace cellguard::link

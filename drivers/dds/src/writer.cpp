@@ -1,6 +1,10 @@
 #include "cellguard/link/writer.hpp"
 
+#include "dds/dds.h"
+
 namespace cellguard::link {
+
+static_assert(sizeof(dds_instance_handle_t) == sizeof(std::uint64_t));
 
 RegisteredWriter::RegisteredWriter(Participant& p, Topic t, const void* prototype) {
   const QosPtr q = make_qos(t, Role::kWriter, p.params());
@@ -14,7 +18,9 @@ RegisteredWriter::~RegisteredWriter() {
   }
 }
 
-dds_return_t RegisteredWriter::wait_for_acks(std::int64_t timeout_ns) noexcept {
+ReturnCode RegisteredWriter::write(const void* sample) noexcept { return dds_write(writer_.get(), sample); }
+
+ReturnCode RegisteredWriter::wait_for_acks(std::int64_t timeout_ns) noexcept {
   return dds_wait_for_acks(writer_.get(), timeout_ns);
 }
 

@@ -27,6 +27,7 @@
 #include <cstring>
 
 #include "cellguard/kinect/host_protocol.hpp"
+#include "cellguard/rt/clock.hpp"
 
 namespace {
 
@@ -56,12 +57,6 @@ std::uint64_t g_seq = 0;
 bool g_pipe_broken = false;
 freenect_frame_mode g_mode{};
 
-std::int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 // Writes all bytes to the message pipe; false when the driver has gone.
 bool write_all(const void* data, std::size_t n) {
   const auto* p = static_cast<const unsigned char*>(data);
@@ -84,7 +79,7 @@ bool send(MessageType type, std::int32_t code, const void* payload, std::uint32_
   h.type = type;
   h.code = code;
   h.payload_bytes = bytes;
-  h.stamp_ns = now_ns();
+  h.stamp_ns = cellguard::rt::monotonic_now_ns();
   return write_all(&h, sizeof h) && (bytes == 0 || write_all(payload, bytes));
 }
 
@@ -111,7 +106,7 @@ void on_depth(freenect_device* /*dev*/, void* depth, std::uint32_t timestamp) {
   MessageHeader h{};
   h.type = MessageType::kFrame;
   h.seq = ++g_seq;
-  h.stamp_ns = now_ns();
+  h.stamp_ns = cellguard::rt::monotonic_now_ns();
   h.device_timestamp = timestamp;
   h.width = static_cast<std::uint32_t>(g_mode.width);
   h.height = static_cast<std::uint32_t>(g_mode.height);

@@ -45,4 +45,18 @@ std::uint16_t DepthModel::m_to_raw(double z_m) const noexcept {
   return static_cast<std::uint16_t>(raw);
 }
 
+core::Status DepthCamera::init(const KinectParams& p) noexcept {
+  core::Status s = validate(p);
+  if (!s.ok()) {
+    return s;
+  }
+  s = model.init(p.depth_model);
+  if (!s.ok()) {
+    return s;
+  }
+  pinhole = PinholeDepth::from(p.intrinsics);
+  world_from_kinect = p.extrinsics.world_from_kinect;
+  return core::Status::success();
+}
+
 }  // namespace cellguard::kinect

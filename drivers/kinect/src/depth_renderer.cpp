@@ -150,17 +150,11 @@ bool valid_geometry(double v) noexcept { return std::isfinite(v); }
 
 core::Status DepthRenderer::init(const KinectParams& p) {
   ready_ = false;
-  core::Status s = validate(p);
-  if (!s.ok()) {
-    return s;
-  }
-  s = model_.init(p.depth_model);
-  if (!s.ok()) {
+  if (const core::Status s = camera_.init(p); !s.ok()) {
     return s;
   }
   p_ = p;
-  cam_ = PinholeDepth::from(p.intrinsics);
-  const auto& m = p.extrinsics.world_from_kinect;
+  const auto& m = camera_.world_from_kinect;
   r_[0] = m[0];
   r_[1] = m[1];
   r_[2] = m[2];
@@ -198,8 +192,8 @@ core::Status DepthRenderer::init(const KinectParams& p) {
 
 DepthRenderer::Ray DepthRenderer::ray(int u, int v) const noexcept {
   // Direction with unit optical-axis component, so the ray parameter is the depth z.
-  const double xn = (static_cast<double>(u) - cam_.cx) / cam_.fx;
-  const double yn = (static_cast<double>(v) - cam_.cy) / cam_.fy;
+  const double xn = (static_cast<double>(u) - camera_.pinhole.cx) / camera_.pinhole.fx;
+  const double yn = (static_cast<double>(v) - camera_.pinhole.cy) / camera_.pinhole.fy;
   return {t_[0],
           t_[1],
           t_[2],
@@ -228,8 +222,8 @@ void DepthRenderer::bbox(const double lo[3], const double hi[3], int& u0, int& v
       v1 = kH - 1;
       return;
     }
-    const double u = cam_.fx * x / z + cam_.cx;
-    const double v = cam_.fy * y / z + cam_.cy;
+    const double u = camera_.pinhole.fx * x / z + camera_.pinhole.cx;
+    const double v = camera_.pinhole.fy * y / z + camera_.pinhole.cy;
     umin = std::min(umin, u);
     umax = std::max(umax, u);
     vmin = std::min(vmin, v);
@@ -355,7 +349,7 @@ void DepthRenderer::render(const sim::Scene& scene, std::uint64_t frame_index, s
   // Projector shadow: with the projector at +x·b, a point's projector column is
   // u - f·b/z; along a row these must increase, a point whose column falls behind the running
   // maximum is hidden from the projector (mirrored for a negative offset).
-  const double fb = cam_.fx * sp.projector_offset_m;
+  const double fb = camera_.pinhole.fx * sp.projector_offset_m;
   if (sp.projector_shadow && std::fabs(fb) > 0.0) {
     for (int v = 0; v < kH; ++v) {
       float* row = &zwork_[static_cast<std::size_t>(v) * kW];
@@ -411,7 +405,7 @@ void DepthRenderer::render(const sim::Scene& scene, std::uint64_t frame_index, s
           const double sigma = sp.axial_sigma_a_m + sp.axial_sigma_b_per_m * dz * dz;
           const double z = static_cast<double>(zt) + sigma * static_cast<double>(axial_[t]);
           if (z >= p_.depth_model.min_depth_m && z <= p_.depth_model.max_depth_m) {
-            out = model_.m_to_raw(z);
+            out = camera_.model.m_to_raw(z);
           }
         }
       }

@@ -1,4 +1,5 @@
 #include "cellguard/kinect/freenect_source.hpp"
+#include "cellguard/rt/clock.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -31,12 +32,6 @@ namespace {
 constexpr const char* kHostName = "cellguard-kinect-host";
 constexpr std::int64_t kKillGraceNs = 300'000'000;
 
-std::int64_t now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 bool executable(const std::string& path) { return !path.empty() && ::access(path.c_str(), X_OK) == 0; }
 
 // Moves fd above the standard descriptors and fd 3, keeping it close-on-exec, so the
@@ -58,13 +53,6 @@ void close_fd(int& fd) noexcept {
 }
 
 }  // namespace
-
-void DepthSource::set_error(const char* fmt, ...) noexcept {
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(error_, sizeof error_, fmt, ap);
-  va_end(ap);
-}
 
 std::string find_host_executable(const std::string& configured) {
   if (!configured.empty()) {
@@ -96,7 +84,7 @@ FreenectSource::FreenectSource(const SourceParams& p)
 
 FreenectSource::~FreenectSource() { close(); }
 
-core::Status FreenectSource::open() {
+bool FreenectSource::open() {
   close();
   clear_error();
   loaded_.clear();
@@ -105,7 +93,7 @@ core::Status FreenectSource::open() {
   log_tail_[0] = '\0';
   if (p_.kind != SourceKind::kFreenect && p_.kind != SourceKind::kFakenect) {
     set_error("source kind %s is not a libfreenect source", to_string(p_.kind));
-    return core::Status::error(core::StatusCode::kInconsistent, "kinect.source.kind", "not freenect/fakenect");
+    return fail_open("kinect.source.kind");
   }
   if (fakenect_) {
     std::string why;
@@ -113,8 +101,7 @@ core::Status FreenectSource::open() {
     opt.max_gap_ns = p_.max_index_gap_ns;
     if (!validate_dump(p_.fakenect_dump, opt, index_, why)) {
       set_error("%s", why.c_str());
-      return core::Status::error(core::StatusCode::kInconsistent, "kinect.source.fakenect_dump",
-                                 "invalid fakenect dump");
+      return fail_open("kinect.source.fakenect_dump");
     }
   }
   library_ = fakenect_ ? p_.fakenect_library : p_.freenect_library;
@@ -122,13 +109,12 @@ core::Status FreenectSource::open() {
   char lib_real[PATH_MAX] = {};
   if (::realpath(library_.c_str(), lib_real) == nullptr) {
     set_error("libfreenect library %s not found: %s", library_.c_str(), std::strerror(errno));
-    return core::Status::error(core::StatusCode::kInconsistent, lib_key, "library not found");
+    return fail_open(lib_key);
   }
   const std::string host = find_host_executable(p_.host_executable);
   if (host.empty()) {
     set_error("helper %s not found (set kinect.source.host_executable or CELLGUARD_KINECT_HOST)", kHostName);
-    return core::Status::error(core::StatusCode::kInconsistent, "kinect.source.host_executable",
-                               "helper executable not found");
+    return fail_open("kinect.source.host_executable");
   }
 
   int msg[2] = {-1, -1};
@@ -137,7 +123,7 @@ core::Status FreenectSource::open() {
     set_error("pipe: %s", std::strerror(errno));
     close_fd(msg[0]);
     close_fd(msg[1]);
-    return core::Status::error(core::StatusCode::kNotReady, "kinect.source.kind", "cannot create pipes");
+    return fail_open("kinect.source.kind");
   }
   for (int* fd : {&msg[0], &msg[1], &log[0], &log[1]}) {
     *fd = lift_fd(*fd);
@@ -186,8 +172,7 @@ core::Status FreenectSource::open() {
     close_fd(msg[0]);
     close_fd(log[0]);
     set_error("cannot start %s: %s", host.c_str(), std::strerror(rc));
-    return core::Status::error(core::StatusCode::kNotReady, "kinect.source.host_executable",
-                               "helper could not be started");
+    return fail_open("kinect.source.host_executable");
   }
   pid_ = pid;
   msg_fd_ = msg[0];
@@ -196,18 +181,18 @@ core::Status FreenectSource::open() {
   payload_got_ = 0;
 
   // Hello (or an error report) within the start timeout.
-  const std::int64_t deadline = now_ns() + p_.start_timeout_ns;
+  const std::int64_t deadline = rt::monotonic_now_ns() + p_.start_timeout_ns;
   const Got got = pump(deadline);
   if (got == Got::kMessage && hdr_.type == host::MessageType::kHello) {
     loaded_.assign(reinterpret_cast<const char*>(payload_.get()), hdr_.payload_bytes);
     if (loaded_ != lib_real) {
       set_error("helper loaded %s instead of %s", loaded_.c_str(), lib_real);
       close();
-      return core::Status::error(core::StatusCode::kInconsistent, lib_key, "wrong library loaded");
+      return fail_open(lib_key);
     }
     hdr_got_ = 0;
     payload_got_ = 0;
-    return core::Status::success();
+    return true;
   }
   if (got == Got::kMessage && hdr_.type == host::MessageType::kError) {
     const std::string text(reinterpret_cast<const char*>(payload_.get()), hdr_.payload_bytes);
@@ -219,8 +204,7 @@ core::Status FreenectSource::open() {
     describe_exit("helper stopped during start-up");
   }
   close();
-  return core::Status::error(core::StatusCode::kNotReady, "kinect.source.start_timeout_ms",
-                             "helper did not start streaming");
+  return fail_open("kinect.source.start_timeout_ms");
 }
 
 void FreenectSource::append_log(const char* data, std::size_t n) noexcept {
@@ -303,7 +287,7 @@ FreenectSource::Got FreenectSource::pump(std::int64_t deadline_ns) {
       set_error("%s helper pipe: %s", name(), std::strerror(errno));
       return Got::kBroken;
     }
-    const std::int64_t left = deadline_ns - now_ns();
+    const std::int64_t left = deadline_ns - rt::monotonic_now_ns();
     if (left <= 0) {
       drain_log();
       return Got::kNothing;
@@ -327,9 +311,9 @@ ReadStatus FreenectSource::read(DepthFrame& out, std::int64_t timeout_ns) {
     set_error("%s source not open", name());
     return ReadStatus::kError;
   }
-  const Got got = pump(now_ns() + (timeout_ns > 0 ? timeout_ns : 0));
+  const Got got = pump(rt::monotonic_now_ns() + (timeout_ns > 0 ? timeout_ns : 0));
   if (got == Got::kNothing) {
-    return ReadStatus::kTimeout;
+    return ReadStatus::kNoFrame;
   }
   if (got == Got::kClosed) {
     describe_exit("helper exited");
@@ -402,10 +386,9 @@ void FreenectSource::reap(bool force) noexcept {
   pid_t r = ::waitpid(pid_, &st, WNOHANG);
   if (r == 0 && force) {
     ::kill(pid_, SIGTERM);
-    const std::int64_t until = now_ns() + kKillGraceNs;
-    while ((r = ::waitpid(pid_, &st, WNOHANG)) == 0 && now_ns() < until) {
-      timespec ts{0, 5'000'000};
-      nanosleep(&ts, nullptr);
+    const std::int64_t until = rt::monotonic_now_ns() + kKillGraceNs;
+    while ((r = ::waitpid(pid_, &st, WNOHANG)) == 0 && rt::monotonic_now_ns() < until) {
+      rt::sleep_for_ns(5'000'000);
     }
     if (r == 0) {
       ::kill(pid_, SIGKILL);
@@ -413,10 +396,9 @@ void FreenectSource::reap(bool force) noexcept {
     }
   } else if (r == 0) {
     // Not forced: give an exiting helper a moment to be reaped so its status is known.
-    const std::int64_t until = now_ns() + 100'000'000;
-    while ((r = ::waitpid(pid_, &st, WNOHANG)) == 0 && now_ns() < until) {
-      timespec ts{0, 2'000'000};
-      nanosleep(&ts, nullptr);
+    const std::int64_t until = rt::monotonic_now_ns() + 100'000'000;
+    while ((r = ::waitpid(pid_, &st, WNOHANG)) == 0 && rt::monotonic_now_ns() < until) {
+      rt::sleep_for_ns(2'000'000);
     }
   }
   if (r == pid_) {

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "cellguard/driver_common/clock.hpp"
+#include "cellguard/rt/clock.hpp"
 
 namespace cellguard::kinect {
 
@@ -86,17 +86,16 @@ void KinectDriver::fail(dc::DriverReason r, const char* what) noexcept {
 }
 
 StepResult KinectDriver::iterate(std::int64_t slice_ns) {
-  std::int64_t now = dc::monotonic_now_ns();
+  std::int64_t now = rt::monotonic_now_ns();
   status_.beat(now);
   if (!open_) {
     if (now < next_open_ns_) {
-      dc::sleep_until_ns(std::min(next_open_ns_, now + slice_ns));
+      rt::sleep_until_ns(std::min(next_open_ns_, now + slice_ns));
       return StepResult::kIdle;
     }
-    const core::Status s = source_->open();
-    if (!s.ok()) {
-      fail(dc::DriverReason::kOpenFailed, source_->last_error());
-      next_open_ns_ = dc::monotonic_now_ns() + p_.source.reopen_backoff_ns;
+    if (!source_->open()) {
+      fail(dc::DriverReason::kOpenFailed, source_->error());
+      next_open_ns_ = rt::monotonic_now_ns() + p_.source.reopen_backoff_ns;
       if (!source_->live()) {
         finished_.store(true, std::memory_order_release);  // a bad recording stays bad
       }
@@ -108,18 +107,18 @@ StepResult KinectDriver::iterate(std::int64_t slice_ns) {
       status_.add_recovery();
     }
     ever_opened_ = true;
-    last_frame_ns_ = dc::monotonic_now_ns();
+    last_frame_ns_ = rt::monotonic_now_ns();
     if (seq_ == 0) {
       status_.set_health(dc::DriverHealth::kNotReady, dc::DriverReason::kStarting);
     }
   }
   const ReadStatus rs = source_->read(frame_, slice_ns);
-  now = dc::monotonic_now_ns();
+  now = rt::monotonic_now_ns();
   status_.beat(now);
   switch (rs) {
     case ReadStatus::kFrame:
       break;
-    case ReadStatus::kTimeout: {
+    case ReadStatus::kNoFrame: {
       const std::int64_t quiet = now - last_frame_ns_;
       const std::int64_t first = seq_ == 0 ? p_.source.start_timeout_ns : 0;
       if (quiet > p_.source.stall_timeout_ns + first) {
@@ -150,7 +149,7 @@ StepResult KinectDriver::iterate(std::int64_t slice_ns) {
       finished_.store(true, std::memory_order_release);
       return StepResult::kEnd;
     case ReadStatus::kError:
-      fail(dc::DriverReason::kDeviceLost, source_->last_error());
+      fail(dc::DriverReason::kDeviceLost, source_->error());
       source_->close();
       open_ = false;
       next_open_ns_ = now + p_.source.reopen_backoff_ns;

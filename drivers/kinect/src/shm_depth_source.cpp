@@ -2,26 +2,26 @@
 
 #include <algorithm>
 
-#include "cellguard/driver_common/clock.hpp"
+#include "cellguard/rt/clock.hpp"
 
 namespace cellguard::kinect {
 
 namespace dc = driver_common;
 
-core::Status ShmDepthSource::open() {
+bool ShmDepthSource::open() {
   close();
   clear_error();
   const dc::ShmError e = reader_.open(p_.shm_name.c_str());
   if (e != dc::ShmError::kOk) {
     set_error("shared memory /%s: %s", p_.shm_name.c_str(), dc::to_string(e));
-    return core::Status::error(core::StatusCode::kNotReady, "kinect.source.shm_name", "cannot open the segment");
+    return fail_open("kinect.source.shm_name");
   }
   if (reader_.generation() != generation_) {
     generation_ = reader_.generation();
     last_seq_ = 0;
     last_bad_seq_ = 0;
   }
-  return core::Status::success();
+  return true;
 }
 
 ReadStatus ShmDepthSource::read(DepthFrame& out, std::int64_t timeout_ns) {
@@ -29,7 +29,7 @@ ReadStatus ShmDepthSource::read(DepthFrame& out, std::int64_t timeout_ns) {
     set_error("shm source not open");
     return ReadStatus::kError;
   }
-  const std::int64_t deadline = dc::monotonic_now_ns() + (timeout_ns > 0 ? timeout_ns : 0);
+  const std::int64_t deadline = rt::monotonic_now_ns() + (timeout_ns > 0 ? timeout_ns : 0);
   for (;;) {
     dc::FrameInfo info{};
     const dc::ShmError e = reader_.read_latest(last_seq_, out.data(), kDepthFrameBytes, info);
@@ -63,7 +63,7 @@ ReadStatus ShmDepthSource::read(DepthFrame& out, std::int64_t timeout_ns) {
         out.height = 0;
         out.source_time_ns = 0;
         out.device_timestamp = 0;
-        out.stamp_ns = dc::monotonic_now_ns();
+        out.stamp_ns = rt::monotonic_now_ns();
         out.oversize = true;
         return ReadStatus::kFrame;
       }
@@ -73,11 +73,11 @@ ReadStatus ShmDepthSource::read(DepthFrame& out, std::int64_t timeout_ns) {
       return ReadStatus::kError;
     }
     // kNoNewFrame, kTorn, or an oversize frame already reported: wait a little.
-    const std::int64_t now = dc::monotonic_now_ns();
+    const std::int64_t now = rt::monotonic_now_ns();
     if (now >= deadline) {
-      return ReadStatus::kTimeout;
+      return ReadStatus::kNoFrame;
     }
-    dc::sleep_until_ns(std::min(deadline, now + 1'000'000));
+    rt::sleep_until_ns(std::min(deadline, now + 1'000'000));
   }
 }
 

@@ -2,20 +2,20 @@
 
 #include <algorithm>
 
-#include "cellguard/driver_common/clock.hpp"
+#include "cellguard/rt/clock.hpp"
 
 namespace cellguard::kinect {
 
-core::Status SyntheticDepthSource::open() {
+bool SyntheticDepthSource::open() {
   clear_error();
   const core::Status s = renderer_.init(p_);
   if (!s.ok()) {
-    set_error("synthetic depth: %s: %s", s.field, s.reason);
-    return s;
+    set_error("synthetic depth: %s", s.reason);
+    return fail_open(s.field);
   }
-  next_ns_ = realtime_ ? driver_common::monotonic_now_ns() : start_ns_;
+  next_ns_ = realtime_ ? rt::monotonic_now_ns() : start_ns_;
   open_ = true;
-  return core::Status::success();
+  return true;
 }
 
 ReadStatus SyntheticDepthSource::read(DepthFrame& out, std::int64_t timeout_ns) {
@@ -24,12 +24,12 @@ ReadStatus SyntheticDepthSource::read(DepthFrame& out, std::int64_t timeout_ns) 
     return ReadStatus::kError;
   }
   if (realtime_) {
-    const std::int64_t now = driver_common::monotonic_now_ns();
+    const std::int64_t now = rt::monotonic_now_ns();
     if (next_ns_ > now + timeout_ns) {
-      driver_common::sleep_until_ns(now + std::max<std::int64_t>(timeout_ns, 0));
-      return ReadStatus::kTimeout;
+      rt::sleep_until_ns(now + std::max<std::int64_t>(timeout_ns, 0));
+      return ReadStatus::kNoFrame;
     }
-    driver_common::sleep_until_ns(next_ns_);
+    rt::sleep_until_ns(next_ns_);
   }
   const std::int64_t stamp = next_ns_;
   if (!provider_.scene_at(stamp, scene_)) {
@@ -48,12 +48,18 @@ ReadStatus SyntheticDepthSource::read(DepthFrame& out, std::int64_t timeout_ns) 
   next_ns_ += p_.synthetic.period_ns;
   if (realtime_) {
     // Fell behind by more than a frame (a stalled thread): skip, never catch up in a burst.
-    const std::int64_t now = driver_common::monotonic_now_ns();
+    const std::int64_t now = rt::monotonic_now_ns();
     if (next_ns_ < now) {
       next_ns_ = now;
     }
   }
   return ReadStatus::kFrame;
+}
+
+std::unique_ptr<DepthSource> make_cell_depth_source(const KinectParams& p, SceneProvider& provider,
+                                                    std::string& error) {
+  if (p.source.kind == SourceKind::kSynthetic) return std::make_unique<SyntheticDepthSource>(p, provider);
+  return make_depth_source(p, error);
 }
 
 }  // namespace cellguard::kinect

@@ -15,6 +15,9 @@ const char* to_string(StopReason r) noexcept {
     case StopReason::kInconsistent: return "invalid_inconsistent";
     case StopReason::kSequence: return "sequence_backwards";
     case StopReason::kShutdown: return "shutdown";
+    case StopReason::kSecondWriter: return "second_writer";
+    case StopReason::kLate: return "override_late";
+    case StopReason::kNoClock: return "clock_unknown";
   }
   return "unknown";
 }
@@ -27,6 +30,7 @@ StopReason reason_of(link::RxError e) noexcept {
     case link::RxError::kBadCode: return StopReason::kBadCode;
     case link::RxError::kInconsistent: return StopReason::kInconsistent;
     case link::RxError::kSequence: return StopReason::kSequence;
+    case link::RxError::kNoClock: return StopReason::kNoClock;
     case link::RxError::kCapacity:
     case link::RxError::kNone:
     case link::RxError::kCount: break;
@@ -53,7 +57,8 @@ void OverrideMonitor::stop_locked(StopReason r, std::int64_t t_ns) noexcept {
   reason_ = r;
 }
 
-void OverrideMonitor::on_sample(const link::wire::VelocityOverride& sample, std::int64_t rx_ns) noexcept {
+void OverrideMonitor::on_sample(const link::wire::VelocityOverride& sample, std::int64_t rx_ns,
+                                std::int64_t made_ns) noexcept {
   const std::lock_guard<std::mutex> lock(mu_);
   core::VelocityOverride v;
   link::RxError e = link::from_wire(sample, p_.limits, v);
@@ -65,11 +70,19 @@ void OverrideMonitor::on_sample(const link::wire::VelocityOverride& sample, std:
     stop_locked(reason_of(e), rx_ns);
     return;
   }
+  // Age: an override that cannot be dated, or is already past its deadline, is never applied;
+  // and the robot must not keep running on the previous one either (it is older still).
+  if (made_ns == kUnknownMadeNs || rx_ns - made_ns > p_.deadline_ns) {
+    ++counters_.rejected;
+    stop_locked(made_ns == kUnknownMadeNs ? StopReason::kNoClock : StopReason::kLate, rx_ns);
+    return;
+  }
   ++counters_.accepted;
   latest_ = v;
   latest_rx_ns_ = rx_ns;
+  latest_made_ns_ = made_ns;
   have_latest_ = true;
-  if (state_ == MonitorState::kStopped) {
+  if (state_ == MonitorState::kStopped && !writer_conflict_) {
     state_ = MonitorState::kResuming;
     resuming_since_ns_ = rx_ns;
   }
@@ -80,9 +93,15 @@ void OverrideMonitor::on_fault(StopReason reason, std::int64_t now_ns) noexcept 
   stop_locked(reason, now_ns);
 }
 
+void OverrideMonitor::on_writer_conflict(bool conflict, std::int64_t now_ns) noexcept {
+  const std::lock_guard<std::mutex> lock(mu_);
+  writer_conflict_ = conflict;
+  if (conflict) stop_locked(StopReason::kSecondWriter, now_ns);
+}
+
 AppliedCommand OverrideMonitor::tick(std::int64_t now_ns) noexcept {
   const std::lock_guard<std::mutex> lock(mu_);
-  if (state_ != MonitorState::kStopped && now_ns - latest_rx_ns_ > p_.deadline_ns) {
+  if (state_ != MonitorState::kStopped && now_ns - latest_made_ns_ > p_.deadline_ns) {
     stop_locked(StopReason::kTimeout, now_ns);
   }
   if (state_ == MonitorState::kResuming && now_ns - resuming_since_ns_ >= p_.resume_holdoff_ns) {
@@ -95,6 +114,8 @@ AppliedCommand OverrideMonitor::tick(std::int64_t now_ns) noexcept {
   c.seq = have_latest_ ? latest_.seq : 0;
   c.source_stamp_ns = latest_.source_stamp_ns;
   c.rx_ns = latest_rx_ns_;
+  c.stamp_ns = latest_.stamp_ns;
+  c.made_ns = latest_made_ns_;
   if (state_ == MonitorState::kRunning) {
     c.protective_stop = false;
     c.command = latest_.command;

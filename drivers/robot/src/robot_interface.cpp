@@ -1,43 +1,32 @@
 #include "cellguard/robot/robot_interface.hpp"
 
+#include <algorithm>
 #include <cinttypes>
 #include <ctime>
 
+#include "cellguard/core/names.hpp"
 #include "cellguard/link/mapping.hpp"
-#include "cellguard/link/qos.hpp"
+#include "cellguard/link/security_params.hpp"
 #include "cellguard/robot/log_robot.hpp"
 #include "cellguard/robot/sim_robot.hpp"
+#include "cellguard/rt/clock.hpp"
 
 namespace cellguard::robot {
 
 namespace {
 
-std::int64_t now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-void sleep_until(std::int64_t t_ns) noexcept {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(t_ns / 1'000'000'000);
-  ts.tv_nsec = static_cast<long>(t_ns % 1'000'000'000);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
-  }
-}
-
-const char* command_name(core::OverrideCommand c) noexcept {
-  switch (c) {
-    case core::OverrideCommand::kStop: return "stop";
-    case core::OverrideCommand::kFollowPath: return "follow_path";
-    case core::OverrideCommand::kVelocity: return "velocity";
-  }
-  return "unknown";
-}
+const char* command_name(core::OverrideCommand c) noexcept { return core::enum_name(core::kOverrideCommandNames, c); }
 
 // Receiver wake-up without traffic, so stop() is honoured promptly.
-constexpr dds_duration_t kRxIdleNs = DDS_MSECS(50);
+constexpr std::int64_t kRxIdleNs = 50'000'000;
 constexpr std::size_t kLineBytes = 512;
+
+link::ClockSyncOptions clock_options(const link::LinkParams& lp) {
+  link::ClockSyncOptions o;
+  o.own_streams = link::kStreamBitRobotState;
+  o.probe = !lp.shared_clock;
+  return o;
+}
 
 }  // namespace
 
@@ -46,7 +35,8 @@ RobotInterface::RobotInterface(link::Participant& participant, const RobotInterf
       params_(params),
       out_(out),
       monitor_(MonitorParams{participant.params().override_deadline_ns, params.resume_holdoff_ns,
-                             link::OverrideLimits{params.max_tcp_speed_mps}}) {
+                             link::OverrideLimits{params.max_tcp_speed_mps}}),
+      clock_(participant, clock_options(participant.params())) {
   if (const core::Status s = validate(params_); !s.ok()) {
     throw link::LinkError(std::string(s.field) + ": " + s.reason);
   }
@@ -68,33 +58,19 @@ RobotInterface::RobotInterface(link::Participant& participant, const RobotInterf
     if (trajectory_ == nullptr) {
       throw link::LinkError("cannot open robot_interface.trajectory_file " + params_.trajectory_file);
     }
-    std::fputs("t_ns,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,planned_vx_mps,planned_vy_mps,planned_vz_mps,"
-               "command,protective_stop,speed_scale,override_seq,source_stamp_ns,rx_ns\n",
-               trajectory_);
+    // The header is written with the first row: its capsule columns (convention 3) follow the
+    // robot's links, which the adapter reports with its first state.
   }
 
-  const link::QosPtr q = link::make_qos(link::Topic::kVelocityOverride, link::Role::kReader, participant.params());
-  reader_ = link::Entity(link::check_dds(
-      dds_create_reader(participant.subscriber(), participant.topic(link::Topic::kVelocityOverride), q.get(), nullptr),
-      "dds_create_reader"));
-  link::check_dds(dds_set_status_mask(reader_.get(), DDS_DATA_AVAILABLE_STATUS | DDS_REQUESTED_DEADLINE_MISSED_STATUS |
-                                                         DDS_LIVELINESS_CHANGED_STATUS |
-                                                         DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS),
-                  "dds_set_status_mask");
-  waitset_ = link::Entity(link::check_dds(dds_create_waitset(participant.participant()), "dds_create_waitset"));
-  stop_cond_ = link::Entity(link::check_dds(dds_create_guardcondition(participant.participant()), "guardcondition"));
-  link::check_dds(dds_waitset_attach(waitset_.get(), reader_.get(), 0), "dds_waitset_attach");
-  link::check_dds(dds_waitset_attach(waitset_.get(), stop_cond_.get(), 1), "dds_waitset_attach");
+  reader_ = std::make_unique<OverrideReader>(participant, link::Topic::kVelocityOverride,
+                                             link::kWatchDeadline | link::kWatchLiveliness |
+                                                 link::kWatchIncompatibleQos | link::kWatchWriters);
   link::wire::RobotState proto{};
   state_writer_ = link::RegisteredWriter(participant, link::Topic::kRobotState, &proto);
 }
 
 RobotInterface::~RobotInterface() {
   stop();
-  if (waitset_) {
-    dds_waitset_detach(waitset_.get(), reader_.get());
-    dds_waitset_detach(waitset_.get(), stop_cond_.get());
-  }
   if (trajectory_ != nullptr) std::fclose(trajectory_);
 }
 
@@ -110,10 +86,14 @@ void RobotInterface::start() {
   char line[kLineBytes];
   std::snprintf(line, sizeof line,
                 "{\"event\": \"start\", \"t_ns\": %" PRId64 ", \"adapter\": \"%s\", \"deadline_ns\": %" PRId64
-                ", \"lease_ns\": %" PRId64 ", \"resume_holdoff_ns\": %" PRId64 ", \"period_ns\": %" PRId64 "}",
-                now_ns(), adapter_->name(), participant_.params().override_deadline_ns,
-                participant_.params().override_lease_ns, params_.resume_holdoff_ns, params_.period_ns);
+                ", \"lease_ns\": %" PRId64 ", \"resume_holdoff_ns\": %" PRId64 ", \"period_ns\": %" PRId64
+                ", \"security\": \"%s\"}",
+                rt::monotonic_now_ns(), adapter_->name(), participant_.params().override_deadline_ns,
+                participant_.params().override_lease_ns, params_.resume_holdoff_ns, params_.period_ns,
+                participant_.params().security.enabled ? link::to_string(participant_.params().security.crypto)
+                                                       : "UNSECURED");
   emit(line);
+  clock_.start();
   stop_.store(false, std::memory_order_release);
   rx_thread_ = std::thread([this] { receive_loop(); });
   ctl_thread_ = std::thread([this] { control_loop(); });
@@ -121,12 +101,17 @@ void RobotInterface::start() {
 
 void RobotInterface::stop() {
   if (!rx_thread_.joinable() && !ctl_thread_.joinable()) return;
-  monitor_.on_fault(StopReason::kShutdown, now_ns());
+  monitor_.on_fault(StopReason::kShutdown, rt::monotonic_now_ns());
   stop_.store(true, std::memory_order_release);
-  dds_set_guardcondition(stop_cond_.get(), true);
+  reader_->interrupt();
   if (rx_thread_.joinable()) rx_thread_.join();
   if (ctl_thread_.joinable()) ctl_thread_.join();
-  drain_events(now_ns());
+  clock_.stop();
+  drain_events(rt::monotonic_now_ns());
+}
+
+link::ClockEstimate RobotInterface::controller_clock() const noexcept {
+  return clock_.estimate(link::kStreamBitOverride);
 }
 
 core::RobotState RobotInterface::last_state() const noexcept {
@@ -134,49 +119,130 @@ core::RobotState RobotInterface::last_state() const noexcept {
   return last_state_;
 }
 
+void RobotInterface::refresh_writers(std::int64_t now) noexcept {
+  link::WriterHandle handles[kMaxTrackedWriters];
+  const int n = reader_->matched_writers(handles, kMaxTrackedWriters);
+  if (n < 0) return;
+  const WriterPin::Change c = pin_.update(handles, static_cast<std::size_t>(n));
+  char line[kLineBytes];
+  char guid[40];
+  char other[40];
+  if (c.released) {
+    std::snprintf(line, sizeof line, "{\"event\": \"writer_released\", \"t_ns\": %" PRId64 ", \"writers\": %zu}", now,
+                  c.writers);
+    emit(line);
+  }
+  if (c.pinned) {
+    reader_->writer_guid(c.pinned_writer, guid);
+    std::snprintf(line, sizeof line, "{\"event\": \"writer_pinned\", \"t_ns\": %" PRId64 ", \"writer\": \"%s\"}", now,
+                  guid);
+    emit(line);
+  }
+  if (c.conflict_began) {
+    counters_.writer_conflicts.fetch_add(1, std::memory_order_relaxed);
+    monitor_.on_writer_conflict(true, now);
+    reader_->writer_guid(pin_.pinned(), guid);
+    reader_->writer_guid(c.other_writer, other);
+    std::snprintf(line, sizeof line,
+                  "{\"event\": \"second_writer\", \"t_ns\": %" PRId64
+                  ", \"writers\": %zu, \"pinned\": \"%s\", \"other\": \"%s\"}",
+                  now, c.writers, pin_.pinned() != 0 ? guid : "none", other);
+    emit(line);
+  }
+  if (c.conflict_ended) {
+    monitor_.on_writer_conflict(false, now);
+    std::snprintf(line, sizeof line, "{\"event\": \"writer_conflict_over\", \"t_ns\": %" PRId64 ", \"writers\": %zu}",
+                  now, c.writers);
+    emit(line);
+  }
+}
+
 void RobotInterface::receive_loop() noexcept {
-  link::wire::VelocityOverride samples[link::kOverrideReaderDepth];
-  void* ptrs[link::kOverrideReaderDepth];
-  dds_sample_info_t infos[link::kOverrideReaderDepth];
-  dds_attach_t triggered[2];
+  OverrideReader& r = *reader_;
   while (!stop_.load(std::memory_order_acquire)) {
-    (void)dds_waitset_wait(waitset_.get(), triggered, 2, kRxIdleNs);
+    (void)r.wait(kRxIdleNs);
     if (stop_.load(std::memory_order_acquire)) break;
-    for (std::size_t i = 0; i < link::kOverrideReaderDepth; ++i) ptrs[i] = &samples[i];
-    const dds_return_t n = dds_take(reader_.get(), ptrs, infos, link::kOverrideReaderDepth, link::kOverrideReaderDepth);
-    const std::int64_t rx = now_ns();
-    for (dds_return_t i = 0; i < n; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      if (infos[k].valid_data) monitor_.on_sample(samples[k], rx);
+    // Writers first: a sample is applied only when its writer is the pinned one (SR-13).
+    if (r.writers_changed()) refresh_writers(rt::monotonic_now_ns());
+    const std::size_t n = r.take();  // the reader's whole history (kOverrideReaderDepth)
+    const std::int64_t rx = rt::monotonic_now_ns();
+    // The earliest local time each override can have been made: its stamp as is on a shared
+    // clock, else converted with the estimate of the controller's clock; never after its
+    // receipt. No estimate: it cannot be aged, and is not applied.
+    const bool shared = participant_.params().shared_clock;
+    const link::ClockEstimate est = shared ? link::ClockEstimate{} : clock_.estimate(link::kStreamBitOverride);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!r.valid(i)) continue;
+      if (!pin_.admits(r.writer(i))) {
+        counters_.foreign_samples.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      const link::wire::VelocityOverride& o = r.sample(i);
+      std::int64_t made = OverrideMonitor::kUnknownMadeNs;
+      if (shared) {
+        made = std::min(o.stamp_ns, rx);
+      } else if (est.valid) {
+        made = std::min(link::earliest_local_ns(o.stamp_ns, est), rx);
+      }
+      monitor_.on_sample(o, rx, made);
     }
-    dds_requested_deadline_missed_status_t dl{};
-    if (dds_get_requested_deadline_missed_status(reader_.get(), &dl) == DDS_RETCODE_OK && dl.total_count_change > 0) {
+    const link::ReaderEvents ev = r.take_events();
+    if (ev.deadline_missed > 0) {
       counters_.deadline_missed.fetch_add(1, std::memory_order_relaxed);
       monitor_.on_fault(StopReason::kDeadlineMissed, rx);
     }
-    dds_liveliness_changed_status_t lv{};
-    if (dds_get_liveliness_changed_status(reader_.get(), &lv) == DDS_RETCODE_OK && lv.not_alive_count_change > 0 &&
-        lv.alive_count == 0) {
+    if (ev.liveliness_lost) {
       counters_.liveliness_lost.fetch_add(1, std::memory_order_relaxed);
       monitor_.on_fault(StopReason::kLivelinessLost, rx);
     }
-    dds_requested_incompatible_qos_status_t iq{};
-    if (dds_get_requested_incompatible_qos_status(reader_.get(), &iq) == DDS_RETCODE_OK && iq.total_count_change > 0) {
+    if (ev.incompatible_qos > 0) {
       counters_.incompatible_qos.fetch_add(1, std::memory_order_relaxed);
       char line[kLineBytes];
       std::snprintf(line, sizeof line,
                     "{\"event\": \"incompatible_qos\", \"t_ns\": %" PRId64 ", \"policy_id\": %u}", rx,
-                    static_cast<unsigned>(iq.last_policy_id));
+                    static_cast<unsigned>(ev.incompatible_policy));
       emit(line);
     }
   }
 }
 
+void RobotInterface::write_trajectory_row(std::int64_t t, const core::RobotState& s, const AppliedCommand& cmd) noexcept {
+  if (trajectory_caps_ < 0) {
+    // Convention 3: cap<k>_ax..cap<k>_r for every link the robot reports (its first state).
+    trajectory_caps_ = static_cast<int>(std::min<std::uint32_t>(s.capsule_count, core::kMaxCapsules));
+    std::fputs("t_ns,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,planned_vx_mps,planned_vy_mps,planned_vz_mps,"
+               "command,protective_stop,speed_scale,override_seq,source_stamp_ns,rx_ns,override_stamp_ns,"
+               "override_made_ns",
+               trajectory_);
+    for (int k = 0; k < trajectory_caps_; ++k) {
+      std::fprintf(trajectory_, ",cap%d_ax,cap%d_ay,cap%d_az,cap%d_bx,cap%d_by,cap%d_bz,cap%d_r", k, k, k, k, k, k, k);
+    }
+    std::fputc('\n', trajectory_);
+  }
+  std::fprintf(trajectory_,
+               "%" PRId64 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%s,%d,%.9g,%" PRIu64 ",%" PRId64 ",%" PRId64
+               ",%" PRId64 ",%" PRId64,
+               t, s.tcp_pos_m.x, s.tcp_pos_m.y, s.tcp_pos_m.z, s.tcp_vel_mps.x, s.tcp_vel_mps.y, s.tcp_vel_mps.z,
+               s.planned_vel_mps.x, s.planned_vel_mps.y, s.planned_vel_mps.z, command_name(cmd.command),
+               cmd.protective_stop ? 1 : 0, cmd.speed_scale, cmd.seq, cmd.source_stamp_ns, cmd.rx_ns, cmd.stamp_ns,
+               cmd.made_ns);
+  for (int k = 0; k < trajectory_caps_; ++k) {
+    if (static_cast<std::uint32_t>(k) < s.capsule_count) {
+      const core::Capsule& c = s.capsules[static_cast<std::size_t>(k)];
+      std::fprintf(trajectory_, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", c.a_m.x, c.a_m.y, c.a_m.z, c.b_m.x, c.b_m.y,
+                   c.b_m.z, c.radius_m);
+    } else {
+      std::fputs(",nan,nan,nan,nan,nan,nan,nan", trajectory_);  // the robot reported fewer links
+    }
+  }
+  std::fputc('\n', trajectory_);
+}
+
 void RobotInterface::control_loop() noexcept {
-  std::int64_t next = now_ns();
+  std::int64_t next = rt::monotonic_now_ns();
   link::wire::RobotState w{};
   while (!stop_.load(std::memory_order_acquire)) {
-    const std::int64_t t = now_ns();
+    const std::int64_t t = rt::monotonic_now_ns();
     if (t - next > params_.period_ns) {
       counters_.late_steps.fetch_add(1, std::memory_order_relaxed);
       next = t;  // do not try to catch up on missed periods
@@ -191,12 +257,7 @@ void RobotInterface::control_loop() noexcept {
     }
     counters_.steps.fetch_add(1, std::memory_order_relaxed);
     if (trajectory_ != nullptr) {
-      std::fprintf(trajectory_,
-                   "%" PRId64 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%s,%d,%.9g,%" PRIu64 ",%" PRId64
-                   ",%" PRId64 "\n",
-                   t, s.tcp_pos_m.x, s.tcp_pos_m.y, s.tcp_pos_m.z, s.tcp_vel_mps.x, s.tcp_vel_mps.y, s.tcp_vel_mps.z,
-                   s.planned_vel_mps.x, s.planned_vel_mps.y, s.planned_vel_mps.z, command_name(cmd.command),
-                   cmd.protective_stop ? 1 : 0, cmd.speed_scale, cmd.seq, cmd.source_stamp_ns, cmd.rx_ns);
+      write_trajectory_row(t, s, cmd);
     }
     {
       const std::lock_guard<std::mutex> lock(state_mu_);
@@ -204,12 +265,12 @@ void RobotInterface::control_loop() noexcept {
       last_cmd_ = cmd;
     }
     next += params_.period_ns;
-    sleep_until(next);
+    rt::sleep_until_ns(next);
   }
   // Last period: brake under the shutdown stop for as long as the adapter needs is the robot
   // controller's job; the simulated robot just records the stop command once more.
-  const AppliedCommand cmd = monitor_.tick(now_ns());
-  (void)adapter_->step(cmd, now_ns());
+  const AppliedCommand cmd = monitor_.tick(rt::monotonic_now_ns());
+  (void)adapter_->step(cmd, rt::monotonic_now_ns());
   if (trajectory_ != nullptr) std::fflush(trajectory_);
 }
 
@@ -237,13 +298,17 @@ void RobotInterface::drain_events(std::int64_t t_ns) {
       c = last_cmd_;
     }
     if (s.stamp_ns == 0) return;  // no control period has run yet
+    const link::ClockEstimate est = controller_clock();
     std::snprintf(line, sizeof line,
                   "{\"event\": \"state\", \"t_ns\": %" PRId64 ", \"tcp_pos_m\": [%.6f, %.6f, %.6f], "
                   "\"tcp_vel_mps\": [%.6f, %.6f, %.6f], \"command\": \"%s\", \"protective_stop\": %s, "
-                  "\"override_seq\": %" PRIu64 ", \"source_stamp_ns\": %" PRId64 ", \"rx_ns\": %" PRId64 "}",
+                  "\"override_seq\": %" PRIu64 ", \"source_stamp_ns\": %" PRId64 ", \"rx_ns\": %" PRId64
+                  ", \"clock_valid\": %s, \"clock_offset_ns\": %" PRId64 ", \"clock_uncertainty_ns\": %" PRId64
+                  ", \"override_delay_ns\": %" PRId64 "}",
                   s.stamp_ns, s.tcp_pos_m.x, s.tcp_pos_m.y, s.tcp_pos_m.z, s.tcp_vel_mps.x, s.tcp_vel_mps.y,
                   s.tcp_vel_mps.z, command_name(c.command), c.protective_stop ? "true" : "false", c.seq,
-                  c.source_stamp_ns, c.rx_ns);
+                  c.source_stamp_ns, c.rx_ns, est.valid ? "true" : "false", est.offset_ns, est.uncertainty_ns,
+                  est.valid ? c.rx_ns - link::local_ns(c.stamp_ns, est) : -1);
     emit(line);
   }
 }

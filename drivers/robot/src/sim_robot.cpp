@@ -93,10 +93,29 @@ core::RobotState SimRobot::step(const AppliedCommand& cmd, std::int64_t now_ns) 
   s.path_target_m = leg_target_;
   s.flags = (p_.velocity_capable ? core::kRobotVelocityCapable : 0U) |
             (at_target_ ? core::kRobotAtTarget : 0U) | (cmd.protective_stop ? core::kRobotStopped : 0U);
+  s.stop_decel_mps2 = std::max(p_.stop_decel_mps2, p_.accel_mps2);  // what step() brakes with
   if (p_.link_radius_m > 0.0) {
+    // One link from the fixed base to the TCP (a point at fraction t moves with t V_tcp: base
+    // end still, map 0; TCP end with the TCP, map I) and the tool ball at the TCP (convention 2).
     s.capsule_count = 2;
-    s.capsules[0] = core::Capsule{p_.base_m, pos_, p_.link_radius_m};
-    s.capsules[1] = core::Capsule{pos_, pos_, p_.tool_radius_m};
+    core::Capsule& link = s.capsules[0];
+    link.a_m = p_.base_m;
+    link.b_m = pos_;
+    link.radius_m = p_.link_radius_m;
+    link.vel_a_mps = {};
+    link.vel_b_mps = vel_;
+    link.map_a = {};
+    link.map_b = core::kIdentityMap;
+    link.flags = core::kCapsuleMapsValid;
+    core::Capsule& tool = s.capsules[1];
+    tool.a_m = pos_;
+    tool.b_m = pos_;
+    tool.radius_m = p_.tool_radius_m;
+    tool.vel_a_mps = vel_;
+    tool.vel_b_mps = vel_;
+    tool.map_a = core::kIdentityMap;
+    tool.map_b = core::kIdentityMap;
+    tool.flags = core::kCapsuleMapsValid;
   }
   s.applied_override_seq = cmd.seq;
   return s;

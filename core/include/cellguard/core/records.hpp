@@ -37,6 +37,81 @@ enum class StreamHealth : std::uint8_t {
   kNotReady = 6,  ///< driver alive but not yet able to see (e.g. background still learning)
 };
 
+/// Severity order of stream health, defined once for core and rt:
+/// Ok = Disabled < NotReady < Missing < Stale < Frozen < Invalid.
+constexpr int severity(StreamHealth h) noexcept {
+  switch (h) {
+    case StreamHealth::kOk:
+    case StreamHealth::kDisabled:
+      return 0;
+    case StreamHealth::kNotReady:
+      return 1;
+    case StreamHealth::kMissing:
+      return 2;
+    case StreamHealth::kStale:
+      return 3;
+    case StreamHealth::kFrozen:
+      return 4;
+    case StreamHealth::kInvalid:
+      return 5;
+  }
+  return 5;  // a value outside the enum is the worst case
+}
+
+/// The worse of two healths (the first on a tie).
+constexpr StreamHealth worse(StreamHealth a, StreamHealth b) noexcept { return severity(a) >= severity(b) ? a : b; }
+
+/// Why a record was rejected for its content (SPEC §8, SR-01), by the source that received it
+/// (a DDS receiver, a driver) or by the supervisor's own checks. Counted per stream and reason
+/// (SupervisorCounters::invalid_by_reason, the diagnostics), the newest in SafetyState.
+enum class InvalidReason : std::uint8_t {
+  kNone = 0,
+  kNonFinite = 1,      ///< NaN or Inf somewhere in the record
+  kOutOfRange = 2,     ///< position, speed, ratio, confidence or stamp beyond its limit
+  kBadCode = 3,        ///< an enum code or flag that is not defined
+  kCapacity = 4,       ///< a count larger than the fixed capacity
+  kInconsistent = 5,   ///< fields that contradict each other
+  kSequence = 6,       ///< sequence number not increasing (a repeated or replayed record)
+  kStamp = 7,          ///< capture stamp <= 0, in the future, or going backwards
+  kSourceFlagged = 8,  ///< the driver flagged the frame bad (empty, mis-sized, all-invalid depth, unmappable blob)
+  kCount = 9,
+};
+inline constexpr std::size_t kInvalidReasonCount = static_cast<std::size_t>(InvalidReason::kCount);
+
+/// Short name of a reason ("non_finite", ...; static storage).
+constexpr const char* to_string(InvalidReason r) noexcept {
+  switch (r) {
+    case InvalidReason::kNone: return "none";
+    case InvalidReason::kNonFinite: return "non_finite";
+    case InvalidReason::kOutOfRange: return "out_of_range";
+    case InvalidReason::kBadCode: return "bad_code";
+    case InvalidReason::kCapacity: return "capacity";
+    case InvalidReason::kInconsistent: return "inconsistent";
+    case InvalidReason::kSequence: return "sequence";
+    case InvalidReason::kStamp: return "stamp";
+    case InvalidReason::kSourceFlagged: return "source_flagged";
+    case InvalidReason::kCount: break;
+  }
+  return "unknown";
+}
+
+/// A record that a source rejected for its content still travels to the loop, as a marker:
+/// bit 23 of its flags set, the reason in bits 24-31, its stamp the local receive time, nothing
+/// else valid. It takes the same ring as a good record, so the rejection reaches the supervisor
+/// in the same tick budget (the stream is invalid: protective stop, SR-01). The bits are the
+/// same in ObstacleFrame, SkeletonFrame and RobotState flags; a record from outside carrying
+/// them is itself rejected (bad code).
+inline constexpr std::uint32_t kRecordRejected = 1U << 23;
+inline constexpr std::uint32_t kRecordRejectMask = 0xFF800000U;  ///< bits 23-31
+constexpr std::uint32_t rejected_flags(InvalidReason r) noexcept {
+  return kRecordRejected | (static_cast<std::uint32_t>(r) << 24);
+}
+constexpr bool is_rejected(std::uint32_t flags) noexcept { return (flags & kRecordRejected) != 0U; }
+constexpr InvalidReason rejected_reason(std::uint32_t flags) noexcept {
+  const std::uint32_t code = flags >> 24;
+  return code > 0 && code < kInvalidReasonCount ? static_cast<InvalidReason>(code) : InvalidReason::kBadCode;
+}
+
 /// Faults that are not tied to one stream. Bit flags.
 enum InputFault : std::uint32_t {
   kFaultNone = 0,
@@ -178,12 +253,34 @@ struct SkeletonFrame {
 // Robot
 // ---------------------------------------------------------------------------------------------
 
-/// A robot link as a capsule (segment a-b swept by a sphere of radius_m).
+/// 3x3 row-major matrix: a link end point's velocity per unit commanded TCP velocity.
+using VelocityMap = std::array<double, 9>;
+
+enum CapsuleFlag : std::uint32_t {
+  kCapsuleFlagNone = 0,
+  /// map_a/map_b are the robot's own (J_end J_tcp^+) and vel_a/vel_b are measured. Without it
+  /// core assumes every point of the link moves as the TCP does (map = I, velocity = TCP's).
+  kCapsuleMapsValid = 1U << 0,
+};
+
+/// A robot link as a capsule (segment a-b swept by a sphere of radius_m), with the measured
+/// velocity of each end and its velocity map (convention 2). A point at fraction t along a-b
+/// moves with (1 - t) vel_a + t vel_b (exact for a rigid link), and approximately with
+/// ((1 - t) map_a + t map_b) V_tcp under a commanded TCP velocity V_tcp.
 struct Capsule {
   Vec3 a_m{};
   Vec3 b_m{};
   double radius_m{0.0};
+  Vec3 vel_a_mps{};
+  Vec3 vel_b_mps{};
+  VelocityMap map_a{};
+  VelocityMap map_b{};
+  std::uint32_t flags{kCapsuleFlagNone};
+  std::uint32_t reserved{0};
 };
+
+/// The identity velocity map (a point that moves as the TCP does).
+inline constexpr VelocityMap kIdentityMap{1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
 
 enum RobotStateFlag : std::uint32_t {
   kRobotFlagNone = 0,
@@ -200,6 +297,9 @@ struct RobotState {
   Vec3 planned_vel_mps{};     ///< what the robot's own program would command now, unscaled (V_r)
   Vec3 path_start_m{};        ///< current motion's start P
   Vec3 path_target_m{};       ///< current motion's target P'
+  /// Deceleration the robot guarantees in a protective stop for every link point (m/s^2);
+  /// 0 = unknown (core uses ssm.a_stop_mps2 alone). Below ssm.a_stop_mps2 is a fault.
+  double stop_decel_mps2{0.0};
   std::uint32_t flags{kRobotFlagNone};
   std::uint32_t capsule_count{0};
   std::array<Capsule, kMaxCapsules> capsules{};
@@ -262,6 +362,11 @@ enum Reason : std::uint64_t {
   kReasonRobotNotVelocityCapable = 1ULL << 35,  ///< deflection reduced to a speed ratio
   kReasonGateRejected = 1ULL << 36,      ///< an outlier measurement was gated this tick
   kReasonClockFault = 1ULL << 37,        ///< tick time went backwards
+  kReasonSsmSpeedStop = 1ULL << 38,      ///< measured robot speed above the SSM cap: stop (SR-03)
+  kReasonUnknownHuman = 1ULL << 39,      ///< a human of unknown speed (lost, over capacity, low confidence, unseen hand)
+  kReasonRobotStopDecel = 1ULL << 40,    ///< robot publishes a stop deceleration below ssm.a_stop_mps2
+  kReasonStaleRecord = 1ULL << 41,       ///< a record older than its stream's max age was rejected
+  kReasonReplanNoPath = 1ULL << 42,      ///< arm: no path to the target within reach (hold, SR-05)
 };
 
 /// Stream fault reason bit for a stream and a health value (0 when healthy/disabled/not ready).
@@ -290,7 +395,7 @@ struct SafetyState {
   SafetyMode mode{SafetyMode::kProtectiveStop};
   ObstacleClass dominant_class{ObstacleClass::kNone};  ///< class behind the mode
   std::uint8_t replanning{0};                          ///< 1 while following a via point
-  std::uint8_t reserved{0};
+  std::uint8_t invalid_reason{0};  ///< InvalidReason of the newest invalid record (any stream; 0 none yet)
   std::uint32_t person_count{0};    ///< persons tracked
   std::uint64_t reasons{kReasonNone};
   double danger_index_mps{0.0};     ///< max DI over persons on the measured TCP velocity (SPEC §6)
@@ -323,6 +428,16 @@ struct VelocityOverride {
   std::uint8_t reserved[6]{};
   std::int64_t source_stamp_ns{0};  ///< capture time of the newest sensor datum it depends on
 };
+
+/// A source's rejection marker of record type R (ObstacleFrame, SkeletonFrame, RobotState):
+/// everything zero but the flags (kRecordRejected + reason) and the local receive stamp.
+template <class R>
+constexpr R rejection_marker(InvalidReason reason, std::int64_t stamp_ns) noexcept {
+  R r{};
+  r.stamp_ns = stamp_ns;
+  r.flags = rejected_flags(reason);
+  return r;
+}
 
 static_assert(std::is_trivially_copyable_v<InputHealth>);
 static_assert(std::is_trivially_copyable_v<ObstacleFrame>);

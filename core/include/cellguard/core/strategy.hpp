@@ -8,6 +8,7 @@
 
 #include "cellguard/core/geometry.hpp"
 #include "cellguard/core/params.hpp"
+#include "cellguard/core/planner.hpp"
 #include "cellguard/core/records.hpp"
 
 namespace cellguard::core {
@@ -55,14 +56,6 @@ namespace cellguard::core {
 [[nodiscard]] Eigen::Vector3d arm_deflect(const Eigen::Vector3d& v_r, const Eigen::Vector3d& a,
                                           double di, double f_h, double c) noexcept;
 
-/// ISO/TS 15066 protective separation distance S_p for robot speed v_r towards the human:
-/// S_p = v_h (T_r + T_s) + v_r T_r + v_r^2 / (2 a_stop) + C + Z_d + Z_r.
-[[nodiscard]] double ssm_protective_distance(double v_h_mps, double v_r_mps, const SsmParams& p) noexcept;
-
-/// Largest robot speed towards the human with S_p <= separation (0 when even v_r = 0 violates
-/// it). The inverse of ssm_protective_distance in v_r.
-[[nodiscard]] double ssm_speed_cap(double separation_m, double v_h_mps, const SsmParams& p) noexcept;
-
 // ---- combination ------------------------------------------------------------------------------
 
 /// A linear constraint on the override velocity: V . n <= limit (n unit, limit >= 0).
@@ -71,21 +64,36 @@ struct VelocityConstraint {
   double limit{0.0};
 };
 
-inline constexpr std::size_t kMaxConstraints = kMaxObstacles + kMaxPersons;
-
-/// Fixed-capacity set of constraints.
+/// Fixed-capacity set of constraints (kMaxConstraints, capacity.hpp).
 struct ConstraintSet {
   std::array<VelocityConstraint, kMaxConstraints> items{};
   std::size_t count{0};
   std::uint32_t dropped{0};
-  /// Adds a constraint; when full, returns false and counts it (the caller then stops).
+  /// Adds V . unit(n) <= limit; when full or n is not a direction, returns false and counts it
+  /// (the caller then stops).
   bool add(const Eigen::Vector3d& n, double limit) noexcept;
+  /// Adds V . n <= limit for a non-unit n (a velocity map's row combination, SSM): stored as
+  /// V . n/|n| <= limit/|n|. An n below 1e-9 (the point does not move under the command) is
+  /// vacuous and skipped (true). Full: false, counted.
+  bool add_scaled(const Eigen::Vector3d& n, double limit) noexcept;
+  void clear() noexcept {
+    count = 0;
+    dropped = 0;
+  }
 };
 
-/// Projects v onto the intersection of the constraints' half-spaces (cyclic projections, a
-/// bounded number of sweeps). Returns false when the result still violates a constraint by
-/// more than tol; the caller then uses V = 0, which satisfies every constraint (limits >= 0).
-[[nodiscard]] bool enforce_constraints(Eigen::Vector3d& v, const ConstraintSet& set, double tol = 1e-9) noexcept;
+/// How enforce_constraints() met the constraints.
+enum class EnforceResult : std::uint8_t {
+  kProjected = 0,  ///< v moved onto the intersection of the half-spaces (or already inside)
+  kScaled = 1,     ///< projection did not converge in the sweep bound: v scaled down instead
+  kStopped = 2,    ///< a constraint was dropped (capacity) or v is not finite: v = 0
+};
+
+/// Makes v satisfy every constraint: cyclic projections onto the half-spaces (at most
+/// kProjectionSweeps sweeps, so bounded time), then, if some constraint is still violated by more
+/// than tol, v scaled by speed_scale_for(v) (always feasible: every limit is >= 0). v = 0 when
+/// the set is incomplete. Real-time safe; cost <= sweeps x count dot products.
+[[nodiscard]] EnforceResult enforce_constraints(Eigen::Vector3d& v, const ConstraintSet& set, double tol = 1e-9) noexcept;
 
 /// Largest s in [0, 1] with s * (v_r . n) <= limit for every constraint: the speed ratio a
 /// path-following robot may use.
@@ -97,7 +105,8 @@ struct ConstraintSet {
 enum class ArmPhase : std::uint8_t {
   kIdle = 0,
   kDeflecting = 1,  ///< rotating V_r away from the arm (minimum dwell, until outside its box)
-  kReplanning = 2,  ///< following via points around the arm's box to the original target
+  kReplanning = 2,  ///< following the planned way points around the boxes to the original target
+  kBlocked = 3,     ///< no path within reach (e.g. the target inside the arm's box): hold, re-plan per camera frame
 };
 
 /// Latches and timers of the strategies (hysteresis, hold-off, re-plan).
@@ -111,8 +120,19 @@ struct StrategyMemory {
   ArmPhase arm_phase{ArmPhase::kIdle};
   std::int64_t arm_since_ns{0};           ///< entry time of the current arm phase
   Box2 arm_box{};                         ///< the arm's footprint grown by replan_margin_m
-  Eigen::Vector3d via_point{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d via_point{Eigen::Vector3d::Zero()};  ///< the way point being approached
   Eigen::Vector3d replan_target{Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector2d, kMaxPlanWaypoints> plan{};  ///< planned way points (last = target)
+  std::size_t plan_count{0};
+  std::size_t plan_next{0};            ///< index of via_point in plan
+  std::uint64_t plan_camera_seq{0};    ///< camera frame the plan was last checked against
+  PlanBoxes plan_boxes{};              ///< the boxes of that check (the shortcut test, each tick)
+  /// Bit k: tracked person k had a valid joint at the previous tick (a person whose last joint
+  /// times out inside the zone latches lost_in_zone; SPEC §7 "Unknown is human").
+  std::uint32_t persons_seen_mask{0};
+  /// Until this time camera blobs that no tracked person explains are humans of unknown speed
+  /// (a frame was truncated, or a person found no track); -1: not latched.
+  std::int64_t unknown_blobs_until_ns{-1};
 };
 
 }  // namespace cellguard::core

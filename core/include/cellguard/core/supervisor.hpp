@@ -3,6 +3,7 @@
 // state and the velocity override (SPEC §5-§8). Pure: time is the now_ns argument, no clock,
 // no I/O, no heap, no exceptions. Deterministic: the same init() and the same sequence of
 // step() calls give bit-identical outputs (SR-11).
+#include <array>
 #include <cstddef>
 #include <cstdint>
 
@@ -10,6 +11,7 @@
 #include "cellguard/core/records.hpp"
 #include "cellguard/core/status.hpp"
 #include "cellguard/core/strategy.hpp"
+#include "cellguard/core/tick_view.hpp"
 #include "cellguard/core/tracker.hpp"
 
 namespace cellguard::core {
@@ -35,11 +37,16 @@ struct TickOutputs {
 struct SupervisorCounters {
   std::uint64_t ticks{0};
   std::uint64_t protective_stops{0};       ///< transitions into protective stop
-  std::uint64_t invalid_records{0};        ///< records rejected by content checks
+  std::uint64_t invalid_records{0};        ///< records rejected by content checks (here or by their source)
+  /// The same, per stream (StreamId) and reason (InvalidReason): the diagnostics' counts.
+  std::array<std::array<std::uint64_t, kInvalidReasonCount>, kStreamCount> invalid_by_reason{};
   std::uint64_t capacity_exceeded{0};      ///< persons/obstacles/frames beyond capacity
   std::uint64_t gated_measurements{0};     ///< Kalman innovation-gate rejections
   std::uint64_t output_rejected{0};        ///< overrides replaced by a stop (SR-10)
   std::uint64_t clock_faults{0};           ///< now_ns going backwards
+  std::uint64_t stale_records{0};          ///< records older than their stream's max age on arrival (ignored)
+  std::uint64_t unknown_persons{0};        ///< persons taken as humans of unknown speed (SPEC §7)
+  std::uint64_t lost_in_zone{0};           ///< persons lost near the robot (hold latched)
 };
 
 /// Top-level supervisor state (explicit state machine, STYLE 10).
@@ -80,17 +87,18 @@ class Supervisor {
   };
 
   std::uint64_t check_streams(const TickInputs& in, std::int64_t now_ns) noexcept;
-  void ingest_skeletons(const SkeletonFrame* frames, std::size_t count, StreamMemory& mem,
-                        std::uint64_t& reasons) noexcept;
+  void ingest_skeletons(const SkeletonFrame* frames, std::size_t count, StreamId stream, std::uint64_t& reasons) noexcept;
+  /// The stream's newest record failed its content checks (or its source rejected it): the
+  /// stream is invalid until a good record arrives (SR-01). Counted per stream and reason.
+  void mark_invalid(StreamId stream, InvalidReason reason) noexcept;
+  void keep_unknown(const Person& person, std::int64_t stamp_ns) noexcept;
+  void watch_lost_persons(std::int64_t now_ns) noexcept;
   TickOutputs decide(std::int64_t now_ns, std::uint64_t reasons) noexcept;
   TickOutputs make_stop(std::int64_t now_ns, std::uint64_t reasons) noexcept;
   void finish(TickOutputs& out, std::int64_t now_ns) noexcept;
 
   SupervisorParams params_{};
-  bool initialised_{false};
-  SupervisorState state_{SupervisorState::kStartup};
   std::int64_t last_now_ns_{0};
-  bool have_now_{false};
   std::int64_t recovery_since_ns_{0};
   std::uint64_t tick_seq_{0};
   std::uint64_t override_seq_{0};
@@ -100,7 +108,16 @@ class Supervisor {
   RobotState robot_{};
   PersonTracker tracker_{};
   StrategyMemory strategy_memory_{};
+  std::array<UnknownPerson, kMaxUnknownPersons> unknown_{};
   SupervisorCounters counters_{};
+  // Per-tick scratch, members so the loop thread's stack stays small (tick_view.hpp).
+  TickView view_{};
+  ConstraintSet constraints_{};
+  // The small members last (no padding between the large ones).
+  SupervisorState state_{SupervisorState::kStartup};
+  InvalidReason last_invalid_reason_{InvalidReason::kNone};
+  bool initialised_{false};
+  bool have_now_{false};
 };
 
 }  // namespace cellguard::core

@@ -14,6 +14,7 @@
 #include "cellguard/core/camera_model.hpp"
 #include "cellguard/core/records.hpp"
 #include "cellguard/hil/scenario.hpp"
+#include "cellguard/hil/ssm_truth.hpp"
 #include "cellguard/hil/timeline.hpp"
 
 namespace cellguard::hil {
@@ -34,6 +35,9 @@ struct JudgeConfig {
   double replan_margin_m{0.25};  ///< strategy.replan_margin_m: an arm blocks the path within it
   /// The overhead camera, for the in-view onset (nullptr: everything counts as seen).
   const core::CameraModel* camera{nullptr};
+  /// SSM against the truth (SR-03): the run's terms and the human-speed model its cell used.
+  SsmJudgeTerms ssm{};
+  HumanSpeed human_speed{HumanSpeed::kConstant};
 };
 
 struct Check {
@@ -104,6 +108,10 @@ struct JudgeResult {
   int collisions{0};
   std::optional<double> first_collision_s;
   std::string first_collision_with;
+  /// Contacts with the robot at standstill (Expectations::contact_at_rest): counted apart.
+  int contacts_at_rest{0};
+  std::optional<double> first_contact_at_rest_s;
+  std::string first_contact_at_rest_with;
   double min_separation_m{1e9};
   double min_separation_human_m{1e9};
   double min_separation_obstacle_m{1e9};
@@ -118,6 +126,9 @@ struct JudgeResult {
   std::size_t e2e_fault_excluded{0};  ///< records captured inside an injected fault of their stream
   std::size_t camera_frames{0};       ///< camera records consumed during the scenario
   std::size_t camera_frames_in_range{0};  ///< ...with an obstacle count within expect.camera_obstacles
+  std::size_t camera_phantom_frames{0};   ///< trusted camera frames whose blob area exceeds the truth's (expect.camera_phantom)
+  std::size_t camera_blind_frames{0};     ///< camera frames flagged learning / lighting unknown in the scenario
+  double camera_worst_area_ratio{0.0};    ///< max over trusted frames of blob area / (truth area + margin)
   std::vector<LatencySample> latency_samples;
   std::vector<FaultResult> faults;
   bool reached_target{false};
@@ -129,12 +140,35 @@ struct JudgeResult {
   std::vector<Check> checks;
   std::uint64_t protective_stop_ticks{0};
   double max_speed_mps{0.0};
+  SsmTruthResult ssm;               ///< both human-speed models, judged against the truth
+  HumanSpeed ssm_model{HumanSpeed::kConstant};  ///< the one the verdict uses (the cell's)
+  std::size_t dds_overrides_seen{0};     ///< overrides the rig saw on DDS (with RunFacts)
+  std::size_t dds_overrides_matched{0};  ///< ...found in the record log by sequence number
 
   [[nodiscard]] nlohmann::json to_json() const;
 };
 
+/// How the run itself went: the processes' exits, the record log, what the rig saw on DDS.
+struct RunFacts {
+  bool controller_faulted{false};   ///< killed (or stopped for good) by the scenario
+  bool controller_was_alive{true};  ///< still running at the end of the scenario
+  int controller_status{0};         ///< exit status after SIGTERM (or of its death)
+  int robot_status{0};
+  std::string abort_reason;         ///< why the rig stopped the scenario early ("" = it ran)
+  bool tracking_replayed{false};    ///< the record log was replayed through core (tracking)
+  bool replay_consistent{true};
+  std::uint64_t replay_first_mismatch_tick{0};
+  /// (seq, mode) of every override the rig saw on DDS.
+  std::vector<std::pair<std::uint64_t, std::uint8_t>> dds_overrides;
+};
+
 /// Judges a run. The scenario provides the ground truth (world_at) and the expectations.
 [[nodiscard]] JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg);
+/// The same, with the checks of the run itself: the controller exits 0 on SIGTERM unless the
+/// scenario killed or stopped it, the robot interface exits 0, the scenario ran to its end,
+/// the record log is complete (unless the controller was killed) and replays consistently,
+/// and the overrides on DDS say what the record log says (same seq -> same mode).
+[[nodiscard]] JudgeResult judge(const Scenario& s, const Timeline& tl, const JudgeConfig& cfg, const RunFacts& run);
 
 /// Human-readable names of reason bits ("camera_stale", "head_danger", ...).
 [[nodiscard]] std::vector<std::string> reason_names(std::uint64_t reasons);

@@ -24,6 +24,12 @@ struct ChildOptions {
   std::string stderr_path;        ///< "" = same file as stdout
   int nice{0};                    ///< nice value for the child (0 = inherit); best effort
   int fifo_priority{0};           ///< > 0: SCHED_FIFO at this priority for the child; best effort
+  /// Network namespace the child runs in: a path such as /run/netns/<name> (tests/net), ""
+  /// = the rig's own. Entering it is not best effort: the child exits 125 when it fails.
+  std::string netns_path{};
+  /// true: the child's stdin is a pipe the parent writes with write_stdin() (control lines);
+  /// false: /dev/null.
+  bool stdin_pipe{false};
 };
 
 class ChildProcess {
@@ -53,10 +59,15 @@ class ChildProcess {
   int stop(std::int64_t grace_ns);
   /// Exit status once reaped.
   [[nodiscard]] std::optional<int> exit_status() const noexcept { return status_; }
+  /// Writes text to the child's stdin (ChildOptions::stdin_pipe). False when there is no pipe
+  /// or the child closed it.
+  bool write_stdin(const std::string& text) noexcept;
 
  private:
   void reap_status(int raw) noexcept;
+  void close_stdin() noexcept;
 
+  int stdin_fd_{-1};
   pid_t pid_{-1};
   bool reaped_{true};
   std::optional<int> status_;
@@ -72,8 +83,5 @@ int sweep_stale_segments(const std::string& prefix);
 
 /// True when pid exists and is not a zombie.
 [[nodiscard]] bool process_alive(pid_t pid);
-
-/// CLOCK_MONOTONIC now, ns.
-[[nodiscard]] std::int64_t mono_now_ns() noexcept;
 
 }  // namespace cellguard::hil

@@ -29,6 +29,7 @@ struct TrackingRequest {
 
 struct RecordLogData {
   bool opened{false};
+  std::uint32_t version{0};    ///< record log format version (rt/record_format.hpp)
   bool complete{false};        ///< an End entry closed the log
   std::string message;         ///< why reading stopped early (empty when complete)
   std::uint64_t ticks_read{0};

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "cellguard/config/config.hpp"
+#include "cellguard/core/param_table.hpp"
 #include "cellguard/core/records.hpp"
 #include "cellguard/hil/track.hpp"
 #include "cellguard/sim/scene.hpp"
@@ -70,7 +72,16 @@ struct PersonSpec {
   Track elbow_right;
   double from_s{-1e9};
   double until_s{1e9};
+  /// The Kinect does not see the person in [hidden_from_s, hidden_until_s) (occluded; skeleton
+  /// path only): `kinect_hidden: {from_s, until_s}`.
+  double hidden_from_s{1e9};
+  double hidden_until_s{1e9};
 };
+
+/// People a scenario may script: more than the skeleton record holds (kMaxPersons), so the
+/// "over capacity" case can be tested; the skeleton feeder reports the first kMaxPersons it sees
+/// and flags the frame truncated.
+inline constexpr std::size_t kMaxScenarioPeople = 8;
 
 /// Light gain keys: the gain steps to `gain` at t_s (over ramp_s, linearly, when > 0).
 struct LightKey {
@@ -122,6 +133,13 @@ struct TrackingExpect {
 
 struct Expectations {
   int max_collisions{0};
+  /// A contact of the TCP ball with the robot at standstill (every sample of the contact at
+  /// <= 1 mm/s; a person walking into a robot at rest): ISO/TS 15066 SSM promises standstill at
+  /// contact, not that no contact happens. Counted apart from collisions (a contact while the
+  /// robot moves) and, like them, a failure unless the scenario allows it with a reason
+  /// (`contact_at_rest: {allowed: true, reason: "..."}`; hil/README.md "Judging").
+  bool contact_at_rest_allowed{false};
+  std::string contact_at_rest_reason;
   std::optional<double> min_separation_m;
   std::optional<bool> reached_target;
   std::vector<core::SafetyMode> modes_seen;      ///< each must occur (applied by the robot)
@@ -140,6 +158,13 @@ struct Expectations {
   TimingExpect e2e_p99{true, 5.0, 0.0};
   TimingExpect stop_after_fault{true, -1.0, 0.0};  ///< auto: per fault (README)
   TrackingExpect tracking;
+  /// ISO/TS 15066 judged against the truth (SR-03): the longest time a closing robot point may
+  /// spend inside S_p, judged with the human-speed model of the run's cell. On by default
+  /// wherever people are present (`ssm: off` to report only).
+  struct SsmExpect {
+    bool set{true};
+    double max_violation_ms{0.0};
+  } ssm;
   /// Camera obstacles per frame must be within [min, max] in at least `fraction` of the
   /// camera frames of the scenario (no invented blobs, none lost: the lighting scenario).
   struct CameraObstacles {
@@ -148,6 +173,17 @@ struct Expectations {
     std::uint32_t max{core::kMaxObstacles};
     double fraction{0.98};
   } camera_obstacles;
+  /// Phantom check (issue 15): in at least `fraction` of the trusted camera frames, the total
+  /// blob area (sum of the obstacles' contour areas, input px) is at most max_area_ratio x the
+  /// truth's projected area (each present primitive's bounding box projected into the image)
+  /// + margin_px. One giant blob from a light change fails it; blind frames (flagged
+  /// learning / lighting unknown: the controller stops) are counted and reported, not phantoms.
+  struct CameraPhantom {
+    bool set{false};
+    double max_area_ratio{1.5};
+    double margin_px{2000.0};
+    double fraction{0.98};
+  } camera_phantom;
 };
 
 struct SkeletonNoise {
@@ -183,15 +219,50 @@ struct Scenario {
   [[nodiscard]] bool has_fault(FaultKind k) const noexcept;
 };
 
-struct ScenarioError {
-  std::string file;
-  int line{0};    ///< 1-based; 0 when unknown
-  int column{0};  ///< 1-based; 0 when unknown
-  std::string key;
-  std::string reason;
-  /// "file:line:column: key: reason"
-  [[nodiscard]] std::string format() const;
+/// One problem of a scenario file: file, 1-based line and column (0 when unknown), key and
+/// reason; format() gives "file:line:column: key: reason" (the configuration's error type: both
+/// are read by the same strict YAML reader).
+using ScenarioError = config::ConfigError;
+
+// ---- the names of the scenario's enums (one table each) -------------------------------------
+
+inline constexpr core::EnumName kKinectModeNameList[] = {
+    {static_cast<std::int64_t>(KinectMode::kSkeleton), "skeleton"},
+    {static_cast<std::int64_t>(KinectMode::kDepth), "depth"},
 };
+inline constexpr core::EnumNames kKinectModeNames{kKinectModeNameList};
+inline constexpr core::EnumName kShapeKindNameList[] = {
+    {static_cast<std::int64_t>(ShapeKind::kSphere), "sphere"},
+    {static_cast<std::int64_t>(ShapeKind::kCapsule), "capsule"},
+    {static_cast<std::int64_t>(ShapeKind::kBox), "box"},
+    {static_cast<std::int64_t>(ShapeKind::kCylinder), "cylinder"},
+};
+inline constexpr core::EnumNames kShapeKindNames{kShapeKindNameList};
+inline constexpr core::EnumName kFaultKindNameList[] = {
+    {static_cast<std::int64_t>(FaultKind::kDrop), "drop"},
+    {static_cast<std::int64_t>(FaultKind::kFreeze), "freeze"},
+    {static_cast<std::int64_t>(FaultKind::kDelay), "delay"},
+    {static_cast<std::int64_t>(FaultKind::kCorrupt), "corrupt"},
+    {static_cast<std::int64_t>(FaultKind::kRobotStateLoss), "robot_state_loss"},
+    {static_cast<std::int64_t>(FaultKind::kKillController), "kill_controller"},
+    {static_cast<std::int64_t>(FaultKind::kHangController), "hang_controller"},
+    {static_cast<std::int64_t>(FaultKind::kLighting), "lighting"},
+};
+inline constexpr core::EnumNames kFaultKindNames{kFaultKindNameList};
+inline constexpr core::EnumName kStreamSelNameList[] = {
+    {static_cast<std::int64_t>(StreamSel::kNone), "none"},
+    {static_cast<std::int64_t>(StreamSel::kCamera), "camera"},
+    {static_cast<std::int64_t>(StreamSel::kKinect), "kinect"},
+};
+inline constexpr core::EnumNames kStreamSelNames{kStreamSelNameList};
+/// The streams a sensor fault may name (kStreamSelNames without "none").
+inline constexpr core::EnumNames kSensorStreamNames{kStreamSelNameList + 1, 2};
+inline constexpr core::EnumName kOnsetNameList[] = {
+    {static_cast<std::int64_t>(Expectations::Onset::kWithinRho), "within_rho"},
+    {static_cast<std::int64_t>(Expectations::Onset::kInView), "in_view"},
+    {static_cast<std::int64_t>(Expectations::Onset::kDangerIndex), "danger_index"},
+};
+inline constexpr core::EnumNames kOnsetNames{kOnsetNameList};
 
 struct ScenarioResult {
   std::optional<Scenario> scenario;  ///< set only when errors is empty

@@ -7,9 +7,9 @@
 // A frame shows the scene at its capture instant and is rendered ahead of it, so the stamp is
 // the capture time and the write happens at that time (render time is not latency). Before
 // scenario time 0 the feeders show the empty cell (the camera learns its background from it).
-// Sensor faults of the scenario (drop, freeze, delay, corrupt) are applied by the feeder of
-// the stream; each records when it injected a fault and the capture stamp of the last good
-// frame before it (the reference of the SR-01 bound). Not real-time code (rig threads).
+// Sensor faults of the scenario (drop, freeze, delay, corrupt; faults.hpp decides which
+// applies when and records it) are applied by the feeder of the stream, with the capture stamp
+// of the last good frame before them (the reference of the SR-01 bound). Not real-time code.
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "cellguard/core/camera_model.hpp"
+#include "cellguard/hil/faults.hpp"
 #include "cellguard/hil/scenario.hpp"
 #include "cellguard/hil/timeline.hpp"
 #include "cellguard/kinect/params.hpp"
@@ -40,19 +41,6 @@ class WorldClock {
 
  private:
   std::atomic<std::int64_t> t0_ns_{0};
-};
-
-/// Injection records of one feeder, indexed like Scenario::faults (only its stream's faults).
-class FaultLog {
- public:
-  explicit FaultLog(std::size_t n) : entries_(n) {}
-  void injected(std::size_t i, std::int64_t t_ns, std::int64_t reference_ns);
-  void ended(std::size_t i, std::int64_t t_ns);
-  [[nodiscard]] std::vector<InjectedFault> snapshot() const;
-
- private:
-  mutable std::mutex mu_;
-  std::vector<InjectedFault> entries_;
 };
 
 struct FeederStats {
@@ -79,7 +67,7 @@ class Feeder {
   void stop();
   [[nodiscard]] const FeederStats& stats() const noexcept { return stats_; }
   /// Faults of this feeder's stream as injected so far.
-  [[nodiscard]] std::vector<InjectedFault> faults() const { return log_.snapshot(); }
+  [[nodiscard]] std::vector<InjectedFault> faults() const { return faults_.injected(); }
 
  protected:
   /// Prepares the frame showing scenario time t_s (t_s < 0: empty cell). Feeder thread.
@@ -105,10 +93,8 @@ class Feeder {
  private:
   void run();
 
-  StreamSel stream_;
   std::int64_t period_ns_;
-  std::vector<std::size_t> fault_idx_;  // indices into scenario_.faults for this stream
-  FaultLog log_;
+  SensorFaults faults_;
   FeederStats stats_;
   std::atomic<bool> stop_{false};
   int rt_priority_{0};

@@ -5,6 +5,7 @@
 // times. All times are CLOCK_MONOTONIC ns of this host (the rig, the controller and the robot
 // run on the same machine). Not real-time code.
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,6 +14,13 @@
 #include "cellguard/hil/scenario.hpp"
 
 namespace cellguard::hil {
+
+/// A robot link as the robot's trajectory log recorded it (convention 3): the truth of the link.
+struct LinkSample {
+  Eigen::Vector3d a_m{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d b_m{Eigen::Vector3d::Zero()};
+  double radius_m{0.0};
+};
 
 /// One control period of the robot interface (a row of robot_interface.trajectory_file).
 struct RobotSample {
@@ -26,6 +34,10 @@ struct RobotSample {
   std::uint64_t override_seq{0};  ///< newest override received (applied unless protective_stop)
   std::int64_t source_stamp_ns{0};
   std::int64_t rx_ns{0};
+  std::int64_t override_stamp_ns{0};  ///< the override's stamp (controller's clock); 0 = not logged
+  std::int64_t made_ns{0};  ///< the robot's earliest local time of its making; 0 = not logged
+  std::array<LinkSample, core::kMaxCapsules> links{};  ///< cap<k>_* columns (convention 3)
+  std::uint8_t link_count{0};
   /// True when the robot is being stopped: its own stop, or a stop override.
   [[nodiscard]] bool stopping() const noexcept { return protective_stop || command == core::OverrideCommand::kStop; }
 };
@@ -49,6 +61,9 @@ struct ConsumedRecord {
   std::uint64_t override_seq{0};  ///< override computed in that tick
   std::uint32_t count{0};         ///< obstacles (camera) or persons (skeletons) in the record
   std::uint32_t flags{0};         ///< the record's flags
+  std::uint64_t seq{0};           ///< the record's own sequence number (its source's counter)
+  std::int64_t stamp_ns{0};       ///< the stamp the controller saw (capture_ns may be remapped)
+  double area_px{0.0};            ///< camera: sum of the obstacles' contour areas (input px)
 };
 
 /// A fault as injected, with the reference time its bound counts from.

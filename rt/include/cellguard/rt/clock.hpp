@@ -2,10 +2,40 @@
 // The loop's time source, injectable so tests run the loop in simulated time (deterministic
 // overrun and watchdog tests) and benchmarks can run it without sleeping.
 // Time is CLOCK_MONOTONIC nanoseconds as int64 (SPEC §2).
+//
+// monotonic_now_ns() and sleep_until_ns() are the one clock helper of the whole tree (header
+// only: drivers and tools that do not link rt get them through cellguard::rt_clock).
 #include <atomic>
+#include <cerrno>
 #include <cstdint>
+#include <ctime>
 
 namespace cellguard::rt {
+
+/// Reads CLOCK_MONOTONIC directly (ns). Real-time safe (vDSO, no allocation).
+inline std::int64_t monotonic_now_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + static_cast<std::int64_t>(ts.tv_nsec);
+}
+
+/// Sleeps until the absolute CLOCK_MONOTONIC time deadline_ns (at once when it has passed); a
+/// signal interrupting the sleep sleeps again to the same instant. Blocking: the loop's period
+/// boundary and driver threads only.
+inline void sleep_until_ns(std::int64_t deadline_ns) noexcept {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(deadline_ns / 1'000'000'000);
+  ts.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+/// Sleeps for duration_ns (relative; <= 0 returns at once). Tools and test harnesses.
+inline void sleep_for_ns(std::int64_t duration_ns) noexcept {
+  if (duration_ns > 0) {
+    sleep_until_ns(monotonic_now_ns() + duration_ns);
+  }
+}
 
 class Clock {
  public:
@@ -32,9 +62,6 @@ class MonotonicClock final : public Clock {
 
 /// The process-wide monotonic clock.
 MonotonicClock& monotonic_clock() noexcept;
-
-/// Reads CLOCK_MONOTONIC directly (ns). Real-time safe (vDSO).
-std::int64_t monotonic_now_ns() noexcept;
 
 /// Simulated time for tests and offline runs: now_ns() returns the simulated time,
 /// sleep_until() jumps to the deadline (never backwards), advance() models work taking time.

@@ -160,6 +160,15 @@ class ControlLoop final : public Tickable {
   std::array<core::SkeletonFrame, core::kMaxSkeletonFramesPerTick> kinect_{};
   std::array<core::SkeletonFrame, core::kMaxSkeletonFramesPerTick> external_{};
   core::RobotState robot_{};
+  // A source's rejection marker found among the records drained this tick: handed to core in
+  // place of the newest (which the watchdog still observed), so no rejection is superseded.
+  // (A LatestValue channel keeps only the newest value: a marker there can be overwritten.)
+  core::ObstacleFrame camera_rejected_{};
+  core::RobotState robot_rejected_{};
+  template <class R>
+  static bool is_rejected_record(const R& r) noexcept {
+    return core::is_rejected(r.flags);
+  }
 
   // Change detection for the log.
   bool started_{false};

@@ -25,7 +25,13 @@
 namespace cellguard::rt::record {
 
 inline constexpr std::array<char, 8> kMagic{'C', 'G', 'R', 'E', 'C', 'L', 'O', 'G'};
-inline constexpr std::uint32_t kVersion = 1;
+/// Version 2 (issue 9): RobotState capsules carry end velocities and velocity maps, RobotState
+/// the robot's stop deceleration, SupervisorParams the SSM model terms. Version 1 logs (3c607be)
+/// stay readable: parse_header()/decode() convert them (record_v1.hpp).
+/// Version 3 (issue 15): SupervisorParams gained the head trigger's noise gate and slow filter and
+/// the re-planner's reach limits; version 2 logs stay readable (record_v2.hpp: the header only).
+inline constexpr std::uint32_t kVersion = 3;
+inline constexpr std::uint32_t kOldestReadableVersion = 1;
 inline constexpr std::uint32_t kEndianMark = 0x01020304U;
 
 enum class EntryKind : std::uint16_t {
@@ -131,6 +137,19 @@ template <class T>
 /// endianness, layout sizes, the bool fields' bytes (before they are read as bool), then
 /// core::validate of the parameters. Returns a static reason, or nullptr with out filled.
 [[nodiscard]] const char* parse_header(const std::byte* raw, Header& out) noexcept;
+
+// ---- older versions (convention 4: nothing that was recorded is lost) --------------------------
+/// Largest header of any readable version (the readers' buffer size).
+inline constexpr std::size_t kMaxHeaderBytes = sizeof(Header) > 496 ? sizeof(Header) : 496;
+/// Header bytes a log of `version` declares; 0 for a version this build cannot read.
+[[nodiscard]] std::size_t header_size_of(std::uint32_t version) noexcept;
+/// parse_header() for a log of `version`: a version-1 header is checked against version 1's
+/// layout and its parameters mapped onto this build's (SSM: the measured human speed without
+/// k sigma, joints as points, t_s_s at least max speed / a_stop; README "Record log").
+[[nodiscard]] const char* parse_header(std::uint32_t version, const std::byte* raw, Header& out) noexcept;
+/// decode() of a robot state written by `version` (version 1: capsules without velocities or
+/// maps, i.e. flags 0, which core reads as "moves as the TCP does"; stop deceleration unknown).
+[[nodiscard]] bool decode(std::uint32_t version, const std::byte* in, std::uint32_t size, core::RobotState& out) noexcept;
 
 /// Fills slot with an entry (RT-safe).
 void fill_slot(RecordSlot& slot, EntryKind kind, const core::ObstacleFrame& rec) noexcept;

@@ -30,6 +30,7 @@ struct Options {
 
 struct Report {
   Outcome outcome{Outcome::kIoError};
+  std::uint32_t version{0};          ///< format version of the log (record_format.hpp)
   std::uint64_t ticks_verified{0};   ///< ticks whose outputs were reproduced exactly
   std::uint64_t records{0};          ///< input records fed to core
   std::uint64_t byte_offset{0};      ///< where the problem is (start of the offending entry)

@@ -116,6 +116,31 @@ class SpscRing {
     return head_cache_ - t;
   }
 
+  /// As drain_latest(), and also copies the newest record for which keep(record) holds into
+  /// kept (kept_found true), so a record that must not be superseded by newer ones (a source's
+  /// rejection marker, issue 15) still reaches the consumer. O(records taken), bounded by the
+  /// capacity. Real-time safe, wait-free.
+  template <class Keep>
+  std::size_t drain_latest_keep(T& out, T& kept, bool& kept_found, Keep keep) noexcept {
+    kept_found = false;
+    const std::size_t t = tail_.load(std::memory_order_relaxed);
+    head_cache_ = head_.load(std::memory_order_acquire);
+    if (t == head_cache_) {
+      return 0;
+    }
+    for (std::size_t i = head_cache_; i != t; --i) {
+      const T& r = slots_[(i - 1) & kMask];
+      if (keep(r)) {
+        kept = r;
+        kept_found = true;
+        break;
+      }
+    }
+    out = slots_[(head_cache_ - 1) & kMask];
+    tail_.store(head_cache_, std::memory_order_release);
+    return head_cache_ - t;
+  }
+
   /// Records ready for the consumer. Real-time safe.
   [[nodiscard]] std::size_t read_available() noexcept {
     const std::size_t t = tail_.load(std::memory_order_relaxed);

@@ -20,9 +20,9 @@ struct StreamWatchdogConfig {
 enum class RecordVerdict : std::uint8_t {
   kFresh = 0,       ///< sequence and capture time advanced: hand it to the supervisor
   kDuplicate = 1,   ///< same sequence and stamp as the previous record: not new data (frozen)
-  kStampStuck = 2,  ///< sequence advanced, capture time did not (frozen source): forwarded
+  kStampStuck = 2,  ///< sequence advanced, capture time did not (frozen source): dropped
   kOutOfOrder = 3,  ///< sequence or capture time went backwards, or the stamp is not a
-                    ///< plausible time (<= 0, beyond now + tolerance): invalid, forwarded
+                    ///< plausible time (<= 0, beyond now + tolerance): invalid, dropped
 };
 
 struct StreamWatchdogCounters {

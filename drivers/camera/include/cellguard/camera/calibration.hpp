@@ -39,10 +39,4 @@ core::CameraIntrinsics scale_intrinsics(const core::CameraIntrinsics& in, int wi
 /// For `cellguard detect` without a configuration (image -> world is then only indicative).
 Calibration default_calibration(int width, int height) noexcept;
 
-/// Reads an OpenCV FileStorage file (YAML/XML/JSON) with camera_matrix (3x3),
-/// distortion_coefficients (4, 5 or 8 values), image_width, image_height and
-/// camera_from_world (4x4, metres). Returns false with a reason in error on a missing or
-/// malformed entry; the values are then validated by core::CameraModel::init.
-bool load_calibration(const std::string& path, Calibration& out, std::string& error);
-
 }  // namespace cellguard::camera

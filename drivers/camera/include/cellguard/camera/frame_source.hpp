@@ -1,18 +1,19 @@
 #pragma once
-// One interface for every source of overhead-camera frames (STYLE 5): OpenCV VideoCapture
-// (V4L2 device, GStreamer pipeline, video file), image sequences, the shared-memory frame
-// transport (HIL rig, frame-grabber bridges) and the synthetic renderer. The driver thread
-// and the offline tools (`cellguard detect`) use them through this interface only.
-// Not real-time code: sources may block on I/O for up to about one frame period.
+// One interface for every source of overhead-camera frames (STYLE 5), in the shape of every
+// sensor source (driver_common/source.hpp: open() -> bool, a SourceStatus, error() text):
+// OpenCV VideoCapture (V4L2 device, GStreamer pipeline, video file), image sequences and the
+// shared-memory frame transport (HIL rig, frame-grabber bridges), built by make_frame_source();
+// the synthetic renderer lives with the simulator (synthetic_source.hpp, cellguard::camera_sim).
+// The driver thread and the offline tools (`cellguard detect`) use them through this interface
+// only. Not real-time code: sources may block on I/O for up to about one frame period.
 #include <opencv2/core.hpp>
 
+#include <cmath>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <string>
 
-#include "cellguard/sim/camera_renderer.hpp"
-#include "cellguard/sim/scene.hpp"
+#include "cellguard/driver_common/source.hpp"
 
 namespace cellguard::camera {
 
@@ -24,21 +25,19 @@ struct Frame {
                               ///< frame number of a video/device, writer seq of shared memory
 };
 
-enum class GrabStatus : std::uint8_t {
-  kFrame = 0,    ///< out holds a frame (its image may still be empty or bad: the pipeline checks)
-  kNoFrame = 1,  ///< nothing new within the source's poll time; try again
-  kEnd = 2,      ///< a recording ended (final)
-  kError = 3,    ///< read failed on an open source (device lost, decoder error): reopen
-};
+/// kFrame: out holds a frame (its image may still be empty or bad: the pipeline checks);
+/// kNoFrame: nothing new within the source's poll time; kEnd: a recording ended (final);
+/// kError: read failed on an open source (device lost, decoder error): reopen.
+using GrabStatus = driver_common::SourceStatus;
 
-class FrameSource {
+class FrameSource : public driver_common::SourceError {
  public:
   FrameSource() = default;
   FrameSource(const FrameSource&) = delete;
   FrameSource& operator=(const FrameSource&) = delete;
   virtual ~FrameSource() = default;
 
-  /// Opens (or reopens) the source. false: see error(). May block (device open).
+  /// Opens (or reopens) the source. false: error() says why. May block (device open).
   virtual bool open() = 0;
   virtual void close() = 0;
   /// Grabs the next frame into out (reusing out.image's buffer where the source can).
@@ -48,9 +47,20 @@ class FrameSource {
   [[nodiscard]] virtual bool live() const = 0;
   /// What the source reads, for messages (e.g. "images:/data/in%06d.jpg").
   [[nodiscard]] virtual const std::string& describe() const = 0;
-  /// The last error, for messages (empty when none).
-  [[nodiscard]] virtual const std::string& error() const = 0;
 };
+
+/// fps when it is a usable frame rate (finite, in (0, 10000)), else 30.
+[[nodiscard]] inline double valid_fps(double fps) noexcept {
+  return std::isfinite(fps) && fps > 0.0 && fps < 10000.0 ? fps : 30.0;
+}
+/// One frame period at fps, ns.
+[[nodiscard]] inline std::int64_t frame_period_ns(double fps) noexcept {
+  return static_cast<std::int64_t>(std::llround(1e9 / valid_fps(fps)));
+}
+/// Stamp of frame k (0-based) of a recording: k / fps, rounded once (no accumulated rounding).
+[[nodiscard]] inline std::int64_t recording_stamp_ns(std::uint64_t k, double fps) noexcept {
+  return static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e9 / valid_fps(fps)));
+}
 
 /// Options that apply to recordings and live sources.
 struct SourceOptions {
@@ -77,22 +87,5 @@ std::unique_ptr<FrameSource> make_frame_source(const std::string& spec, const So
 /// unreadable file gives a frame with an empty image (the pipeline flags it bad).
 std::unique_ptr<FrameSource> make_image_sequence_source(const std::string& pattern,
                                                         const SourceOptions& options, std::string& error);
-
-/// Scene generator for the synthetic source: fills scene for frame `index` (1, 2, ...) at
-/// capture time stamp_ns; returns false to end the stream.
-using SceneFn = std::function<bool(std::int64_t stamp_ns, std::uint64_t index, sim::Scene& scene)>;
-
-struct SyntheticOptions {
-  double fps{30.0};
-  bool real_time{true};          ///< pace frames at fps on CLOCK_MONOTONIC; false: as fast as asked,
-                                 ///< stamps start_stamp_ns + (index - 1) / fps
-  std::int64_t start_stamp_ns{0};
-  sim::CameraRenderOptions render{};
-};
-
-/// Renders scene_fn's scenes through sim::CameraRenderer with the given camera. live() is
-/// real_time. Errors (camera not ready, bad options) are reported by open().
-std::unique_ptr<FrameSource> make_synthetic_source(const core::CameraModel& camera, SceneFn scene_fn,
-                                                   const SyntheticOptions& options);
 
 }  // namespace cellguard::camera

@@ -25,6 +25,8 @@ struct ProcessResult {
   bool empty{false};              ///< the image was empty (a subset of kObstacleFrameBad)
   std::uint32_t identical_run{0}; ///< consecutive frames identical to their predecessor
   bool world_failed{false};       ///< a blob could not be mapped to the plane (frame flagged bad)
+  bool lighting_unknown{false};   ///< a global change no gain explains: flagged kObstacleLearning (blind)
+  double gain{1.0};               ///< global gain measured against the background (1: none applied)
 };
 
 class VisionPipeline {
@@ -58,9 +60,16 @@ class VisionPipeline {
   /// Opened binary mask at pyramid resolution of the last processed frame.
   [[nodiscard]] const cv::Mat& opened_mask() const noexcept { return mask_; }
   [[nodiscard]] const CameraParams& params() const noexcept { return params_; }
+  /// Frames whose global gain was applied to the background, and frames flagged lighting-unknown.
+  [[nodiscard]] std::uint64_t gain_corrections() const noexcept { return gain_corrections_; }
+  [[nodiscard]] std::uint64_t lighting_unknown_frames() const noexcept { return lighting_unknown_frames_; }
 
  private:
   double choose_threshold_and_apply();
+  /// Median of frame / background over a sampled grid outside the guard mask, and the share of
+  /// those samples that gain explains (|frame - gain * background| below the noise floor).
+  double estimate_gain(const cv::Mat& work, double& agreement);
+  void update_background(const cv::Mat& work);
   bool to_world(const core::PixelRect& r, core::Obstacle& o) const noexcept;
 
   CameraParams params_{};
@@ -80,7 +89,16 @@ class VisionPipeline {
   std::uint32_t identical_run_{0};
 
   cv::Mat acc_;         // CV_32F sum for eq. 4
-  cv::Mat background_;  // CV_8U mean
+  cv::Mat background_;  // CV_8U mean (rounded bgf_)
+  cv::Mat bgf_;         // CV_32F background kept by the running average and the gain
+  cv::Mat guard_;       // CV_8U detections of the last frame, grown by guard_px: never learned
+  cv::Mat learn_;       // CV_8U complement of guard_ (the update mask)
+  cv::Mat guard_kernel_;
+  std::vector<float> samples_;  // gain samples (capacity fixed in init())
+  double update_weight_{0.0};       // running-average weight per update (kUpdateEvery frames' worth)
+  std::uint32_t upkeep_phase_{0};   // trusted frames since learning; every kUpdateEvery-th updates
+  std::uint64_t gain_corrections_{0};
+  std::uint64_t lighting_unknown_frames_{0};
   std::uint32_t learned_{0};
   std::uint64_t good_seen_{0};
 

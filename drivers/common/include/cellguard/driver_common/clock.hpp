@@ -1,25 +1,11 @@
 #pragma once
-// CLOCK_MONOTONIC in nanoseconds, the time base of every record (SPEC §2).
-#include <cstdint>
-#include <ctime>
+// Kept so code written against the old name still builds: the one clock helper is
+// cellguard/rt/clock.hpp (rt::monotonic_now_ns, rt::sleep_until_ns). Include that instead.
+#include "cellguard/rt/clock.hpp"
 
 namespace cellguard::driver_common {
 
-/// Current CLOCK_MONOTONIC time in nanoseconds. Real-time safe (vDSO call, no allocation).
-inline std::int64_t monotonic_now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + static_cast<std::int64_t>(ts.tv_nsec);
-}
-
-/// Sleeps until the absolute CLOCK_MONOTONIC time deadline_ns (restarts after signals).
-/// Blocking: driver threads only, never the control loop.
-inline void sleep_until_ns(std::int64_t deadline_ns) noexcept {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(deadline_ns / 1'000'000'000);
-  ts.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
-  }
-}
+using rt::monotonic_now_ns;
+using rt::sleep_until_ns;
 
 }  // namespace cellguard::driver_common

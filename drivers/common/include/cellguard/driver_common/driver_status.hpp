@@ -29,6 +29,7 @@ enum class DriverReason : std::uint16_t {
   kInvalidData = 10,     ///< frame readable but its content is unusable (e.g. all-invalid depth)
   kProcessingError = 11, ///< the pipeline could not produce a record (e.g. back-projection failed)
   kStopped = 12,         ///< the driver was stopped
+  kLightingUnknown = 13, ///< camera: a global image change no lighting gain explains (blind until it does)
 };
 
 /// Human-readable name of a reason (static storage).

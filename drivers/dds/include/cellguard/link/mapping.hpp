@@ -21,12 +21,29 @@ enum class RxError : std::uint8_t {
   kCapacity,      ///< count larger than the fixed capacity
   kInconsistent,  ///< fields that contradict each other
   kSequence,      ///< sequence number not increasing (or zero)
+  kNoClock,       ///< a peer's stamp that cannot be dated here (no clock estimate of its host yet)
   kCount,
 };
 inline constexpr std::size_t kRxErrorCount = static_cast<std::size_t>(RxError::kCount);
 
 /// Short name of a rejection reason, e.g. "non_finite" (static storage).
 [[nodiscard]] const char* to_string(RxError e) noexcept;
+
+/// The supervisor's reason for a receiver's rejection (core::InvalidReason, same meaning).
+[[nodiscard]] constexpr core::InvalidReason invalid_reason_of(RxError e) noexcept {
+  switch (e) {
+    case RxError::kNone: return core::InvalidReason::kNone;
+    case RxError::kNonFinite: return core::InvalidReason::kNonFinite;
+    case RxError::kOutOfRange: return core::InvalidReason::kOutOfRange;
+    case RxError::kBadCode: return core::InvalidReason::kBadCode;
+    case RxError::kCapacity: return core::InvalidReason::kCapacity;
+    case RxError::kInconsistent: return core::InvalidReason::kInconsistent;
+    case RxError::kSequence: return core::InvalidReason::kSequence;
+    case RxError::kNoClock: return core::InvalidReason::kStamp;
+    case RxError::kCount: break;
+  }
+  return core::InvalidReason::kBadCode;
+}
 
 /// Plausibility limits for received sensor and robot samples (core's LimitParams).
 struct InputLimits {
@@ -54,7 +71,8 @@ void to_wire(const core::SkeletonFrame& in, wire::SkeletonFrame& out) noexcept;
 [[nodiscard]] RxError from_wire(const wire::VelocityOverride& in, const OverrideLimits& lim,
                                 core::VelocityOverride& out) noexcept;
 /// Robot state: finite; positions within max_position_m; velocities within max_speed_mps;
-/// capsule_count <= kMaxCapsules with radii in [0, max_position_m]; unit orientation
+/// capsule_count <= kMaxCapsules with radii in [0, max_position_m], end velocities within
+/// max_speed_mps, velocity-map entries finite within +-100; stop deceleration in [0, 1000] m/s^2; unit orientation
 /// quaternion (|q| within 1e-3 of 1). out.stamp_ns is the wire (robot host) stamp; the
 /// receiver replaces it with the local receive time.
 [[nodiscard]] RxError from_wire(const wire::RobotState& in, const InputLimits& lim,

@@ -2,15 +2,22 @@
 // A process's attachment to the cell's DDS domain: domain (optionally with an XML config),
 // participant, one publisher and one subscriber in the cell's partition, and the topics.
 // Construction is start-up code: it throws LinkError on failure (never on a link thread).
+// Entities are opaque handles here: Cyclone's API (dds/dds.h) is used inside drivers/dds only,
+// everything else reads and writes through TypedReader (reader.hpp) and RegisteredWriter.
 #include <array>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
 #include "cellguard/link/params.hpp"
 #include "cellguard/link/topics.hpp"
-#include "dds/dds.h"
 
 namespace cellguard::link {
+
+/// A DDS entity (Cyclone's dds_entity_t).
+using EntityHandle = std::int32_t;
+/// A DDS return code (Cyclone's dds_return_t; 0 = ok, < 0 = error).
+using ReturnCode = std::int32_t;
 
 /// Start-up failure of the link (entity creation, incompatible configuration).
 class LinkError : public std::runtime_error {
@@ -22,21 +29,24 @@ class LinkError : public std::runtime_error {
 class Entity {
  public:
   Entity() noexcept = default;
-  explicit Entity(dds_entity_t e) noexcept : e_(e) {}
+  explicit Entity(EntityHandle e) noexcept : e_(e) {}
   Entity(Entity&& o) noexcept : e_(o.e_) { o.e_ = 0; }
   Entity& operator=(Entity&& o) noexcept;
   Entity(const Entity&) = delete;
   Entity& operator=(const Entity&) = delete;
   ~Entity();
-  [[nodiscard]] dds_entity_t get() const noexcept { return e_; }
+  [[nodiscard]] EntityHandle get() const noexcept { return e_; }
   [[nodiscard]] explicit operator bool() const noexcept { return e_ > 0; }
 
  private:
-  dds_entity_t e_{0};
+  EntityHandle e_{0};
 };
 
 /// Throws LinkError("<what>: <dds error>") when rc < 0; returns rc otherwise.
-dds_return_t check_dds(dds_return_t rc, const char* what);
+ReturnCode check_dds(ReturnCode rc, const char* what);
+
+/// The Cyclone DDS version the link was compiled against (its headers' DDS_VERSION).
+[[nodiscard]] const char* cyclone_version() noexcept;
 
 class Participant {
  public:
@@ -47,14 +57,14 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
   ~Participant();
 
-  [[nodiscard]] dds_entity_t participant() const noexcept { return participant_.get(); }
-  [[nodiscard]] dds_entity_t publisher() const noexcept { return publisher_.get(); }
-  [[nodiscard]] dds_entity_t subscriber() const noexcept { return subscriber_.get(); }
+  [[nodiscard]] EntityHandle participant() const noexcept { return participant_.get(); }
+  [[nodiscard]] EntityHandle publisher() const noexcept { return publisher_.get(); }
+  [[nodiscard]] EntityHandle subscriber() const noexcept { return subscriber_.get(); }
   [[nodiscard]] const LinkParams& params() const noexcept { return params_; }
 
   /// The topic entity, created on first use with its naming's type and name. Start-up only
   /// (not thread-safe). Throws LinkError.
-  dds_entity_t topic(Topic t);
+  EntityHandle topic(Topic t);
 
  private:
   LinkParams params_;
@@ -62,7 +72,7 @@ class Participant {
   Entity participant_;
   Entity publisher_;
   Entity subscriber_;
-  std::array<dds_entity_t, kTopicCount> topics_{};  // children of the participant
+  std::array<EntityHandle, kTopicCount> topics_{};  // children of the participant
 };
 
 }  // namespace cellguard::link

@@ -33,6 +33,17 @@ struct Diagnostics {
   std::uint64_t robot_rx_rejected{0};
   std::int64_t robot_remote_stamp_ns{0};
   std::uint64_t ring_drops{0};
+  /// Per core::StreamId: one-way delay of the newest record, its bound, the largest so far
+  /// (ReceiverCounters; -1 = not known).
+  std::array<std::int64_t, core::kStreamCount> stream_delay_ns{-1, -1, -1, -1};
+  std::array<std::int64_t, core::kStreamCount> stream_delay_bound_ns{-1, -1, -1, -1};
+  std::array<std::int64_t, core::kStreamCount> stream_delay_max_ns{-1, -1, -1, -1};
+  /// Per core::StreamId: the health code of the remote node's driver (255 = no report) and its
+  /// capture -> publish time (-1 = unknown), from its NodeHealth reports.
+  std::array<std::uint8_t, core::kStreamCount> node_driver_health{255, 255, 255, 255};
+  std::array<std::int64_t, core::kStreamCount> node_pipeline_ns{-1, -1, -1, -1};
+  /// Invalid records per stream and reason (core::SupervisorCounters::invalid_by_reason).
+  std::array<std::array<std::uint64_t, core::kInvalidReasonCount>, core::kStreamCount> invalid_by_reason{};
 };
 
 /// Counters of the publisher thread (readable from any thread).
@@ -51,9 +62,11 @@ class OutputPublisher {
   using DiagnosticsFn = std::function<bool(Diagnostics&)>;
 
   struct Sources {
-    RecordSource<core::TickOutputs>* outputs{nullptr};   ///< required: the loop's output ring
-    RecordSource<core::ObstacleFrame>* obstacles{nullptr};  ///< optional monitoring copy
-    RecordSource<core::SkeletonFrame>* skeletons{nullptr};  ///< optional monitoring copy
+    /// The loop's output ring (a controller); nullptr on a sensor node, which publishes frames
+    /// only (then no override or safety state writer exists).
+    RecordSource<core::TickOutputs>* outputs{nullptr};
+    RecordSource<core::ObstacleFrame>* obstacles{nullptr};  ///< frames: monitoring copy, or a node's stream
+    RecordSource<core::SkeletonFrame>* skeletons{nullptr};  ///< frames: monitoring copy, or a node's stream
     /// Rung by the producers after each push: the publisher sleeps until then (lowest latency).
     /// nullptr: the publisher polls the rings every poll_ns instead.
     Doorbell* doorbell{nullptr};

@@ -4,7 +4,8 @@
 #include <string>
 
 #include "cellguard/link/params.hpp"
-#include "dds/dds.h"
+
+struct dds_topic_descriptor;  // Cyclone's dds_topic_descriptor_t
 
 namespace cellguard::link {
 
@@ -16,6 +17,9 @@ enum class Topic : std::uint8_t {
   kSkeletons,             ///< Kinect node (local or remote) -> controller / monitors
   kExternalSkeletons,     ///< third-party body tracker -> controller
   kDiagnostics,           ///< controller -> monitors, 10 Hz
+  kNodeHealth,            ///< sensor node -> controller / monitors, 10 Hz
+  kClockProbe,            ///< any process -> its peers: clock offset request (10 Hz)
+  kClockEcho,             ///< the answer to a clock probe
   kCount,
 };
 inline constexpr std::size_t kTopicCount = static_cast<std::size_t>(Topic::kCount);
@@ -27,6 +31,6 @@ inline constexpr std::size_t kTopicCount = static_cast<std::size_t>(Topic::kCoun
 [[nodiscard]] std::string topic_name(Topic t, Naming n);
 
 /// Type descriptor (type name, serialisation program) of a topic under a naming convention.
-[[nodiscard]] const dds_topic_descriptor_t& topic_descriptor(Topic t, Naming n) noexcept;
+[[nodiscard]] const dds_topic_descriptor& topic_descriptor(Topic t, Naming n) noexcept;
 
 }  // namespace cellguard::link

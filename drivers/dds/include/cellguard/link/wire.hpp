@@ -20,5 +20,8 @@ using Joint = cellguard_msg_Joint;
 using Person = cellguard_msg_Person;
 using SkeletonFrame = cellguard_msg_SkeletonFrame;
 using Diagnostics = cellguard_msg_Diagnostics;
+using NodeHealth = cellguard_msg_NodeHealth;
+using ClockProbe = cellguard_msg_ClockProbe;
+using ClockEcho = cellguard_msg_ClockEcho;
 
 }  // namespace cellguard::link::wire

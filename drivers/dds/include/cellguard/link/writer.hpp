@@ -22,19 +22,20 @@ class RegisteredWriter {
   /// Writes one sample (of the topic's type). Returns the DDS return code (< 0: failed, e.g.
   /// timeout on a full reliable history). Allocation-free after the first writes; may block
   /// for at most kMaxBlockingNs. Link threads only, never the control loop.
-  dds_return_t write(const void* sample) noexcept { return dds_write(writer_.get(), sample); }
+  ReturnCode write(const void* sample) noexcept;
 
   /// Waits until every matched reliable reader acknowledged what was written (or timeout_ns).
-  dds_return_t wait_for_acks(std::int64_t timeout_ns) noexcept;
+  /// 0 once acknowledged, < 0 on timeout or error.
+  ReturnCode wait_for_acks(std::int64_t timeout_ns) noexcept;
 
-  [[nodiscard]] dds_entity_t entity() const noexcept { return writer_.get(); }
+  [[nodiscard]] EntityHandle entity() const noexcept { return writer_.get(); }
   [[nodiscard]] explicit operator bool() const noexcept { return static_cast<bool>(writer_); }
   /// Number of matched readers (0 when none or on error).
   [[nodiscard]] std::uint32_t matched_readers() const noexcept;
 
  private:
   Entity writer_;
-  dds_instance_handle_t instance_{0};
+  std::uint64_t instance_{0};  // Cyclone's dds_instance_handle_t
 };
 
 }  // namespace cellguard::link

@@ -16,3 +16,9 @@ int64 robot_remote_stamp_ns
 uint64 overrides_published
 uint64 publish_errors
 uint64 ring_drops
+int64[4] stream_delay_ns
+int64[4] stream_delay_bound_ns
+int64[4] stream_delay_max_ns
+uint8[4] node_driver_health
+int64[4] node_pipeline_ns
+uint64[36] invalid_by_reason

@@ -6,6 +6,7 @@ Vec3 tcp_vel_mps
 Vec3 planned_vel_mps
 Vec3 path_start_m
 Vec3 path_target_m
+float64 stop_decel_mps2
 uint32 flags
 uint32 capsule_count
 Capsule[8] capsules

@@ -72,4 +72,15 @@ struct PinholeDepth {
   }
 };
 
+/// The Kinect's depth camera as a cell's KinectParams describe it: the raw <-> metres model,
+/// the pinhole intrinsics and the pose. The one set-up of every user (extractor, renderer).
+struct DepthCamera {
+  DepthModel model{};
+  PinholeDepth pinhole{};
+  std::array<double, 16> world_from_kinect{};  ///< row-major, p_world = T p_kinect
+
+  /// validate(p) (every kinect.* key), then the model's table. Not real-time, no heap.
+  [[nodiscard]] core::Status init(const KinectParams& p) noexcept;
+};
+
 }  // namespace cellguard::kinect

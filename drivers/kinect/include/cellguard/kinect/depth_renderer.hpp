@@ -39,7 +39,7 @@ class DepthRenderer {
   /// frame_index selects the noise sample. No heap.
   void render(const sim::Scene& scene, std::uint64_t frame_index, std::uint16_t* raw) noexcept;
 
-  [[nodiscard]] const DepthModel& depth_model() const noexcept { return model_; }
+  [[nodiscard]] const DepthModel& depth_model() const noexcept { return camera_.model; }
   [[nodiscard]] bool ready() const noexcept { return ready_; }
 
  private:
@@ -50,8 +50,7 @@ class DepthRenderer {
   [[nodiscard]] Ray ray(int u, int v) const noexcept;
 
   KinectParams p_{};
-  DepthModel model_{};
-  PinholeDepth cam_{};
+  DepthCamera camera_{};
   double r_[9]{};  // world_from_kinect rotation, row-major
   double t_[3]{};  // Kinect position in the world
   bool ready_{false};

@@ -6,8 +6,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "cellguard/core/status.hpp"
+#include "cellguard/driver_common/source.hpp"
 #include "cellguard/kinect/params.hpp"
 
 namespace cellguard::kinect {
@@ -42,17 +44,13 @@ class DepthFrame {
   std::unique_ptr<std::uint16_t[]> data_;
 };
 
-/// Result of DepthSource::read().
-enum class ReadStatus : std::uint8_t {
-  kFrame = 0,    ///< a new frame is in the caller's DepthFrame
-  kTimeout = 1,  ///< nothing within the timeout; the source is still open
-  kEnd = 2,      ///< a recording has ended (not an error; do not reopen)
-  kError = 3,    ///< the source failed (device lost, helper died, bad data); close and reopen
-};
+/// Result of DepthSource::read(): every sensor source's status (driver_common/source.hpp).
+using ReadStatus = driver_common::SourceStatus;
 
 /// Frame source. One thread uses it at a time (the driver thread). Errors are values; the
-/// last error's text stays readable in last_error() until the next call.
-class DepthSource {
+/// last error's text stays readable in error() until the next call (the shape of every sensor
+/// source, driver_common/source.hpp).
+class DepthSource : public driver_common::SourceError {
  public:
   DepthSource() = default;
   DepthSource(const DepthSource&) = delete;
@@ -60,8 +58,8 @@ class DepthSource {
   virtual ~DepthSource() = default;
 
   /// Opens the device / recording / segment. May block up to the source's start timeout.
-  /// Not real-time (spawns processes, maps memory). On failure last_error() says why.
-  [[nodiscard]] virtual core::Status open() = 0;
+  /// Not real-time (spawns processes, maps memory). false: error() says why.
+  [[nodiscard]] virtual bool open() = 0;
   /// Waits up to timeout_ns for the next frame and copies it into out. Blocking, bounded by
   /// the timeout; no heap after open().
   [[nodiscard]] virtual ReadStatus read(DepthFrame& out, std::int64_t timeout_ns) = 0;
@@ -71,17 +69,12 @@ class DepthSource {
   [[nodiscard]] virtual bool live() const noexcept = 0;
   /// Short name for logs ("freenect", "fakenect", "shm", "synthetic").
   [[nodiscard]] virtual const char* name() const noexcept = 0;
-
-  /// Text of the last failure (empty when none). Static buffer, no heap.
-  [[nodiscard]] const char* last_error() const noexcept { return error_; }
-
- protected:
-  /// printf-style: sets last_error().
-  void set_error(const char* fmt, ...) noexcept __attribute__((format(printf, 2, 3)));
-  void clear_error() noexcept { error_[0] = '\0'; }
-
- private:
-  char error_[1024]{};
 };
+
+/// The depth source the configuration names (kinect.source.kind): freenect or fakenect
+/// (FreenectSource, the helper process) or shm (ShmDepthSource). Synthetic sources belong to
+/// the simulator (synthetic_source.hpp: make_cell_depth_source). nullptr with a reason for a
+/// kind this library does not build. Does not open the source.
+std::unique_ptr<DepthSource> make_depth_source(const KinectParams& p, std::string& error);
 
 }  // namespace cellguard::kinect

@@ -35,9 +35,9 @@ class FreenectSource final : public DepthSource {
 
   /// Validates the dump (fakenect), spawns the helper and waits up to start_timeout_ms for
   /// its hello. Errors (Status field = the offending kinect.source.* key, text in
-  /// last_error()): dump invalid, helper or library missing, library that is not the one
+  /// error()): dump invalid, helper or library missing, library that is not the one
   /// asked for, helper failing to start (no device, mode refused) or silent past the timeout.
-  [[nodiscard]] core::Status open() override;
+  [[nodiscard]] bool open() override;
   /// Next frame within timeout_ns. kEnd when a fakenect dump has played out; kError when the
   /// helper died, broke the protocol or the device's event loop failed. No heap.
   [[nodiscard]] ReadStatus read(DepthFrame& out, std::int64_t timeout_ns) override;

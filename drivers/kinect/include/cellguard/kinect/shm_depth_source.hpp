@@ -17,7 +17,7 @@ class ShmDepthSource final : public DepthSource {
 
   /// Maps the segment kinect.source.shm_name. Errors: missing segment, bad header. Reopening
   /// the same segment (same generation) does not hand out the last frame again.
-  [[nodiscard]] core::Status open() override;
+  [[nodiscard]] bool open() override;
   /// Polls (1 ms steps) for a frame newer than the last one, up to timeout_ns. A segment that
   /// turns bad gives kError (the driver reopens: a restarted writer makes a new segment).
   [[nodiscard]] ReadStatus read(DepthFrame& out, std::int64_t timeout_ns) override;

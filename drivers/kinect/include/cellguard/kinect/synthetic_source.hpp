@@ -1,7 +1,13 @@
 #pragma once
-// Synthetic depth frames: a SceneProvider says what the cell looks like at a time, the
-// DepthRenderer turns it into a Kinect-like raw 11-bit frame. The HIL rig drives scenes
-// through it (in-process, or rendered into shared memory for a separate controller process).
+// Synthetic depth frames (cellguard::kinect_sim, the simulator's half of the Kinect): a
+// SceneProvider says what the cell looks like at a time, the DepthRenderer turns it into a
+// Kinect-like raw 11-bit frame. The HIL rig drives scenes through it (in-process, or rendered
+// into shared memory for a separate controller process). make_cell_depth_source() adds
+// `kinect.source.kind: synthetic` to make_depth_source(). Linked by what uses the simulator
+// (the apps, the HIL rig, tests), never by the production Kinect library.
+#include <memory>
+#include <string>
+
 #include <cstdint>
 #include <mutex>
 
@@ -60,7 +66,7 @@ class SyntheticDepthSource final : public DepthSource {
       : p_(p), provider_(provider), realtime_(realtime), start_ns_(start_ns) {}
 
   /// Initialises the renderer (validates the parameters). Not real-time.
-  [[nodiscard]] core::Status open() override;
+  [[nodiscard]] bool open() override;
   /// Next frame: waits for its time (realtime) up to timeout_ns, renders it. kEnd when the
   /// provider has no more scenes.
   [[nodiscard]] ReadStatus read(DepthFrame& out, std::int64_t timeout_ns) override;
@@ -79,5 +85,10 @@ class SyntheticDepthSource final : public DepthSource {
   std::uint64_t seq_{0};
   bool open_{false};
 };
+
+/// The cell's depth source from kinect.source.kind: synthetic renders provider's scenes in real
+/// time; any other kind is make_depth_source(p). nullptr with a reason when there is none.
+std::unique_ptr<DepthSource> make_cell_depth_source(const KinectParams& p, SceneProvider& provider,
+                                                    std::string& error);
 
 }  // namespace cellguard::kinect

@@ -17,6 +17,8 @@ struct AppliedCommand {
   std::uint64_t seq{0};             ///< override applied (0 = none yet)
   std::int64_t source_stamp_ns{0};  ///< its sensor capture stamp (end-to-end latency)
   std::int64_t rx_ns{0};            ///< when the interface received it (local clock)
+  std::int64_t stamp_ns{0};         ///< the controller's stamp of it (the controller's clock)
+  std::int64_t made_ns{0};          ///< earliest local time it can have been made (its age counts from here)
 };
 
 class RobotAdapter {

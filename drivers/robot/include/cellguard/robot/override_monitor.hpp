@@ -5,14 +5,19 @@
 //
 // States: kStopped (protective stop: no override yet, or a fault) -> kResuming (valid overrides
 // without a gap) -> kRunning (the newest valid override is applied) -> kStopped on any of:
-//   - no valid override for longer than the deadline (local clock; catches a dead or hung
-//     controller even if DDS said nothing),
+//   - the applied override older than the deadline: its age counts from the earliest local time
+//     it can have been made (the controller's stamp converted with the clock estimate, never
+//     later than its receipt), so a delayed link is caught as surely as a dead controller
+//     (SR-15); checked on the local clock every period, even if DDS said nothing,
+//   - an override already older than the deadline when it arrives ("override_late"), or one
+//     whose age cannot be bounded because there is no clock estimate yet ("clock_unknown"),
 //   - DDS requested-deadline-missed or liveliness-lost status,
 //   - an invalid sample: non-finite, over the limits, unknown codes, sequence not increasing.
 // kResuming -> kRunning only after valid overrides for resume_holdoff_ns. Any fault restarts
 // the hold-off. Thread-safe: the receiver thread feeds samples and faults, the control thread
 // calls tick(); one short mutex section each, no allocation.
 #include <array>
+#include <climits>
 #include <cstdint>
 #include <mutex>
 
@@ -33,6 +38,9 @@ enum class StopReason : std::uint8_t {
   kInconsistent,     ///< "invalid_inconsistent"
   kSequence,         ///< "sequence_backwards": sequence number not increasing
   kShutdown,         ///< "shutdown": the robot interface is stopping
+  kSecondWriter,     ///< "second_writer": more than one override writer matched (WriterPin)
+  kLate,             ///< "override_late": older than the deadline on arrival (delayed link)
+  kNoClock,          ///< "clock_unknown": no estimate of the controller's clock to age it by
 };
 /// Reason name as printed in the JSON event lines (static storage).
 [[nodiscard]] const char* to_string(StopReason r) noexcept;
@@ -67,11 +75,25 @@ class OverrideMonitor {
  public:
   explicit OverrideMonitor(const MonitorParams& p) noexcept : p_(p) {}
 
-  /// A received sample at local time rx_ns: validated, sequence-checked, then either stored as
-  /// the newest valid override or turned into a protective stop. Receiver thread. RT-safe.
-  void on_sample(const link::wire::VelocityOverride& sample, std::int64_t rx_ns) noexcept;
+  /// Marks an override whose making time cannot be bounded (no clock estimate).
+  static constexpr std::int64_t kUnknownMadeNs = INT64_MIN;
+
+  /// A received sample at local time rx_ns, made no earlier than made_ns (local clock: the
+  /// controller's stamp converted at its earliest, see link::earliest_local_ns; kUnknownMadeNs
+  /// when it cannot be bounded): validated, sequence-checked, aged, then either stored as the
+  /// newest valid override or turned into a protective stop. Receiver thread. RT-safe.
+  void on_sample(const link::wire::VelocityOverride& sample, std::int64_t rx_ns, std::int64_t made_ns) noexcept;
+  /// Same, for a peer on this host's clock that stamps on sending: made at its receipt at the
+  /// latest (the unit tests' and same-process users' form).
+  void on_sample(const link::wire::VelocityOverride& sample, std::int64_t rx_ns) noexcept {
+    on_sample(sample, rx_ns, rx_ns);
+  }
   /// A fault reported by DDS (deadline missed, liveliness lost) or by the process (shutdown).
   void on_fault(StopReason reason, std::int64_t now_ns) noexcept;
+  /// More than one override writer is matched (true) or no longer (false). While true the robot
+  /// is held in a protective stop ("second_writer") whatever the samples say; afterwards it
+  /// resumes only after resume_holdoff_ns of valid overrides received after the conflict ended.
+  void on_writer_conflict(bool conflict, std::int64_t now_ns) noexcept;
   /// The command to apply at now_ns; also enforces the local deadline and the hold-off.
   /// Control thread. RT-safe.
   [[nodiscard]] AppliedCommand tick(std::int64_t now_ns) noexcept;
@@ -93,7 +115,9 @@ class OverrideMonitor {
   link::SequenceGuard seq_;
   core::VelocityOverride latest_{};
   std::int64_t latest_rx_ns_{0};
+  std::int64_t latest_made_ns_{0};
   bool have_latest_{false};
+  bool writer_conflict_{false};
   std::int64_t resuming_since_ns_{0};
   std::array<MonitorEvent, kMaxPendingEvents> events_{};
   std::size_t ev_head_{0};

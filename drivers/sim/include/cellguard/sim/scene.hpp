@@ -13,7 +13,7 @@
 namespace cellguard::sim {
 
 inline constexpr std::size_t kMaxSceneSpheres = 32;
-inline constexpr std::size_t kMaxSceneCapsules = 32;
+inline constexpr std::size_t kMaxSceneCapsules = 64;
 inline constexpr std::size_t kMaxSceneBoxes = 32;
 inline constexpr std::size_t kMaxSceneCylinders = 16;
 

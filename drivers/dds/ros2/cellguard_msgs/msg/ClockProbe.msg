@@ -1,0 +1,3 @@
+uint64 requester_id
+uint64 seq
+int64 t1_ns

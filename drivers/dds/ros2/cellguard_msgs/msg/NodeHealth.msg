@@ -1,0 +1,17 @@
+int64 stamp_ns
+uint64 seq
+uint32 streams
+uint8 camera_health
+uint16 camera_reason
+uint64 camera_frames
+uint64 camera_drops
+uint64 camera_errors
+int64 camera_pipeline_ns
+uint8 kinect_health
+uint16 kinect_reason
+uint64 kinect_frames
+uint64 kinect_drops
+uint64 kinect_errors
+int64 kinect_pipeline_ns
+uint64 frames_published
+uint64 publish_errors

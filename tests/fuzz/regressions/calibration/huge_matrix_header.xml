@@ -1,0 +1,11 @@
+<?xml version="1.0"?>
+<opencv_storage>
+<image_width>640</image_width>
+<image_height>480</image_height>
+<camera_matrix type_id="opencv-matrix"><rows>d3</rows><cols>3</cols><dt>d</dt>
+  <data>600. 0. 320. 0. 600. 240. 0. 0. 1.</data></camera_matrix>
+<distortion_coefficients type_id="opencv-matrix"><rows>1</rows><cols>4</cols><dt>d</dt>
+  <data>0. 0. 0. 0.</data></distortion_coefficients>
+<camera_from_world type_id="opencv-matrix"><rows>4</rows><cols>4</cols><dt>ииииииииииииииииииииииииииииииииииииииииииииииииииииииииииииииииииииииииииииf</dt>
+  <data>1 0 0 -0.45 0 -1 0 0 0 0 -1 2.5 0 0 0 1</data></camera_from_world>
+</opencv_storage>
