@@ -28,6 +28,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -406,7 +407,7 @@ bool run_mode(const std::string& self, const std::string& mode, const std::strin
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int bench_main(int argc, char** argv) {
   if (const long n = cellguard::bench::callgrind_units(argc, argv); n > 0) return mapping_units(n);
   std::size_t samples = 10'000;
   int rounds = 3;
@@ -424,7 +425,7 @@ int main(int argc, char** argv) {
     if (a == "--samples" && i + 1 < argc) samples = static_cast<std::size_t>(std::atoll(argv[++i]));
     if (a == "--rounds" && i + 1 < argc) rounds = std::max(1, std::atoi(argv[++i]));
     if (a == "--modes" && i + 1 < argc) modes_arg = argv[++i];
-    if (a == "--pki" && i + 1 < argc) pki = argv[++i];
+    if (a == "--pki" && i + 1 < argc) pki = std::filesystem::absolute(argv[++i]).string();  // the cells live in a temp dir
     if (a == "--json" && i + 1 < argc) json_path = argv[++i];
     if (a == "--no-ddsperf") ddsperf = false;
     if (a == "--direct") direct = true;
@@ -538,4 +539,13 @@ int main(int argc, char** argv) {
   if (!json_path.empty()) std::ofstream(json_path) << js;
   std::filesystem::remove_all(tmp);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return bench_main(argc, argv);
+  } catch (const std::exception& e) {  // e.g. credentials rejected: a clear error, not terminate()
+    std::fprintf(stderr, "cellguard-bench-link: %s\n", e.what());
+    return 1;
+  }
 }
