@@ -1,5 +1,7 @@
 #include "cellguard/config/yaml_reader.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -35,8 +37,11 @@ Section::Section(Context& ctx, const YAML::Node& node, std::string path, Positio
   for (const auto& kv : node) {
     const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
     const Position kp = position(kv.first);
-    // An empty key (`"": 1`, a bare tag) has no name to report or to ask for (found by fuzzing).
-    if (!kv.first.IsScalar() || key.empty()) {
+    // An empty key (`"": 1`, a bare tag) has no name to report or to ask for, and a key with a
+    // control character (a quoted `'\0...'`) none that prints (both found by fuzzing).
+    const bool unprintable =
+        std::any_of(key.begin(), key.end(), [](unsigned char c) { return c < 0x20 || c == 0x7f; });
+    if (!kv.first.IsScalar() || key.empty() || unprintable) {
       ctx_.error(kp, path_of("?"), "keys must be plain names");
       continue;
     }

@@ -111,6 +111,20 @@ TEST(Config, SR09_EmptyKeyIsNamedAndRejected) {
   for (const auto& e : load_text("danger: {? !!null : 1}\n").errors) EXPECT_FALSE(e.key.empty()) << e.format();
 }
 
+TEST(Config, SR09_KeyWithAControlCharacterIsNamedAndRejected) {
+  // Found by fuzzing (tests/fuzz/regressions/cell_yaml/nul_in_quoted_key.yaml): a quoted key that
+  // starts with NUL bytes was reported as "unknown key" under an empty name (the name printed up
+  // to its first NUL). Such a key is no plain name: rejected as one, named "?".
+  expect_error(load_text(std::string("'\0\0se': 1\n", 10)), "?", 5, 1);
+  expect_error(load_text(std::string("danger: {\"rho\tm\": 0.8}\n")), "danger.?", 5, 10);
+  const LoadResult r = load_text(std::string("celt: {nablQed: false}\n'\0\0\0\0\0\0\0se}}\n", 36));
+  ASSERT_FALSE(r.ok());
+  for (const auto& e : r.errors) {
+    EXPECT_FALSE(e.key.empty()) << e.format();
+    EXPECT_EQ(e.key.find('\0'), std::string::npos) << e.format();
+  }
+}
+
 TEST(Config, SR09_DuplicateKeyIsAnError) {
   expect_error(load_text("danger:\n  rho_m: 0.8\n  rho_m: 0.2\n"), "danger.rho_m", 7, 3);
 }
